@@ -1,0 +1,237 @@
+"""The single-chain integrator, compiled for exactly the effects a scene uses.
+
+Equations of motion (seed eq. 1.6, generalised to a·δⁿ and walls, §1.3.4):
+
+    m_i z̈_i = F(δ_{i−1,i}) − F(δ_{i,i+1}),   δ_{i,i+1} = u_i − u_{i+1},
+    δ_head = −u_0,   δ_tail = u_{N−1},
+
+with u the displacement from the just-touching start (the seed's relative
+coordinates), positive towards the tail. Integrated by velocity Verlet
+(seed §1.3.5) or its 4th-order symplectic (Yoshida/Forest–Ruth) composition.
+
+:func:`build_kernel` returns a numba function specialised on a
+:class:`KernelSpec`: the force law for n (no ``pow`` for n = 5/2), the
+unloading branch only when ω > 0, a wall term only where a wall exists, and
+the recording of only the series asked for. Everything else is dead code that
+is never compiled.
+
+While it runs, the kernel watches the tail grain for the two first-peak
+observables (seed §2.3.2): the first maximum of its kinetic energy (the power
+m·v·a changes sign from + to −) and then the first maximum of its overlap
+with the tail wall (v changes sign). It stores the bracketing states in
+``events`` so the caller can refine them to O(dt⁴) (observables.py) and,
+when only those are wanted, stops as soon as they are known.
+
+Units: mm, µs, mg, kN.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+from .contact import power_law
+from .restitution import unloading_factor
+
+# Layout of the ``events`` array shared with observables.py.
+EV_THRESHOLD, EV_KE_FOUND, EV_KE_STEP, EV_F_FOUND, EV_F_STEP = 0, 1, 2, 3, 4
+EV_KE_BRACKET = 5   # v0, a0, v1, a1 of the tail grain around the KE peak
+EV_F_BRACKET = 9    # u0, v0, u1, v1 of the tail grain around the wall-overlap peak
+EV_SIZE = 13
+
+YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
+YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
+
+
+@dataclass(frozen=True)
+class KernelSpec:
+    """What the compiled kernel contains (each field is a compile-time constant)."""
+
+    exponent: float = 2.5
+    lossy: bool = False          # ω > 0: unloading branch
+    head_wall: bool = True
+    tail_wall: bool = True
+    record: int = 0              # 0 nothing, 1 head velocity, 2 all grains (u, v)
+    record_forces: bool = False  # contact forces (pairs, head wall, tail wall)
+    record_energy: bool = False  # system potential energy
+    stop_at_peaks: bool = True   # stop once E_K (and F_out) are known
+    integrator: str = "verlet"
+
+
+@lru_cache(maxsize=64)
+def build_kernel(spec: KernelSpec):
+    """Compile the integrator for ``spec`` (cached per spec)."""
+    law = power_law(spec.exponent)
+    n_exp = float(spec.exponent)
+    lossy, head_wall, tail_wall = spec.lossy, spec.head_wall, spec.tail_wall
+    record, rec_f, rec_e = spec.record, spec.record_forces, spec.record_energy
+    stop = spec.stop_at_peaks
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy")
+    def accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces):
+        """acc = F/m from the overlaps of ``u``; returns the potential energy Σ a·δⁿ."""
+        n = u.shape[0]
+        pe = 0.0
+        for i in range(n):
+            acc[i] = 0.0
+        for i in range(n - 1):
+            d = u[i] - u[i + 1]
+            if d > 0.0:
+                f = k[i] * law(d)
+                if rec_e:
+                    pe += f * d / n_exp
+                if lossy:
+                    f *= unloading_factor(d, previous[i], keep)
+                    previous[i] = d
+                acc[i] -= f
+                acc[i + 1] += f
+                if rec_f:
+                    forces[i] = f
+            else:
+                if lossy:
+                    previous[i] = 0.0
+                if rec_f:
+                    forces[i] = 0.0
+        if head_wall:
+            d = -u[0]
+            if d > 0.0:
+                f = k_head * law(d)
+                if rec_e:
+                    pe += f * d / n_exp
+                if lossy:
+                    f *= unloading_factor(d, previous[n - 1], keep)
+                    previous[n - 1] = d
+                acc[0] += f
+                if rec_f:
+                    forces[n - 1] = f
+            else:
+                if lossy:
+                    previous[n - 1] = 0.0
+                if rec_f:
+                    forces[n - 1] = 0.0
+        if tail_wall:
+            d = u[n - 1]
+            if d > 0.0:
+                f = k_tail * law(d)
+                if rec_e:
+                    pe += f * d / n_exp
+                if lossy:
+                    f *= unloading_factor(d, previous[n], keep)
+                    previous[n] = d
+                acc[n - 1] -= f
+                if rec_f:
+                    forces[n] = f
+            else:
+                if lossy:
+                    previous[n] = 0.0
+                if rec_f:
+                    forces[n] = 0.0
+        for i in range(n):
+            acc[i] *= inv_mass[i]
+        return pe
+
+    if spec.integrator == "verlet":
+        @numba.njit(fastmath={"contract"}, error_model="numpy")
+        def advance(u, v, acc, h, k, k_head, k_tail, inv_mass, previous, keep, forces):
+            """One velocity-Verlet step of size h (seed §1.3.5)."""
+            n = u.shape[0]
+            for j in range(n):
+                u[j] += h * v[j] + 0.5 * h * h * acc[j]
+                v[j] += 0.5 * h * acc[j]
+            pe = accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces)
+            for j in range(n):
+                v[j] += 0.5 * h * acc[j]
+            return pe
+    else:
+        w1, w0 = YOSHIDA_W1, YOSHIDA_W0
+
+        @numba.njit(fastmath={"contract"}, error_model="numpy")
+        def advance(u, v, acc, h, k, k_head, k_tail, inv_mass, previous, keep, forces):
+            """Yoshida's 4th-order composition of three Verlet steps (w1, w0, w1)."""
+            n = u.shape[0]
+            pe = 0.0
+            for w in (w1, w0, w1):
+                s = w * h
+                for j in range(n):
+                    u[j] += s * v[j] + 0.5 * s * s * acc[j]
+                    v[j] += 0.5 * s * acc[j]
+                pe = accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces)
+                for j in range(n):
+                    v[j] += 0.5 * s * acc[j]
+            return pe
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy")
+    def integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, h, nsteps,
+                  rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, step0):
+        """Advance steps step0+1 … step0+nsteps; returns the last step taken.
+
+        Row r of the records holds the state after step r·rec_every (row 0 the
+        initial state, filled by the caller).
+        """
+        n = u.shape[0]
+        t = n - 1
+        threshold = events[EV_THRESHOLD]
+        ke_found = events[EV_KE_FOUND] > 0.0
+        f_found = events[EV_F_FOUND] > 0.0
+        v_prev = v[t]
+        a_prev = acc[t]
+        u_prev = u[t]
+        for step in range(step0 + 1, step0 + nsteps + 1):
+            pe = advance(u, v, acc, h, k, k_head, k_tail, inv_mass, previous, keep, forces)
+            vt = v[t]
+            at = acc[t]
+            if not ke_found:
+                # first maximum of the tail kinetic energy: m·v·a goes from + to −
+                if v_prev * a_prev > 0.0 and vt * at <= 0.0 and 0.5 * vt * vt / inv_mass[t] > threshold:
+                    ke_found = True
+                    events[EV_KE_FOUND] = 1.0
+                    events[EV_KE_STEP] = step
+                    events[EV_KE_BRACKET] = v_prev
+                    events[EV_KE_BRACKET + 1] = a_prev
+                    events[EV_KE_BRACKET + 2] = vt
+                    events[EV_KE_BRACKET + 3] = at
+            elif tail_wall and not f_found:
+                # then the first maximum of the tail-wall overlap: v goes from + to −
+                if v_prev > 0.0 and vt <= 0.0 and u[t] > 0.0:
+                    f_found = True
+                    events[EV_F_FOUND] = 1.0
+                    events[EV_F_STEP] = step
+                    events[EV_F_BRACKET] = u_prev
+                    events[EV_F_BRACKET + 1] = v_prev
+                    events[EV_F_BRACKET + 2] = u[t]
+                    events[EV_F_BRACKET + 3] = vt
+            v_prev = vt
+            a_prev = at
+            u_prev = u[t]
+            if record > 0 and step % rec_every == 0:
+                r = step // rec_every
+                if r < rec_v.shape[0]:
+                    if record == 1:
+                        rec_v[r, 0] = v[0]
+                    else:
+                        for j in range(n):
+                            rec_u[r, j] = u[j]
+                            rec_v[r, j] = v[j]
+                    if rec_f:
+                        for j in range(forces.shape[0]):
+                            rec_f[r, j] = forces[j]
+                    if rec_e:
+                        rec_pe[r] = pe
+            if stop and ke_found and (f_found or not tail_wall):
+                return step
+        return step0 + nsteps
+
+    return integrate, accelerations
+
+
+def empty_records(spec: KernelSpec, grains: int, rows: int):
+    """Record arrays of the right shapes for ``spec`` (zero-size when not asked)."""
+    rows_or_0 = rows if spec.record else 0
+    cols = 1 if spec.record == 1 else grains
+    rec_u = np.zeros((rows_or_0 if spec.record == 2 else 0, grains))
+    rec_v = np.zeros((rows_or_0, cols))
+    rec_f = np.zeros((rows if spec.record_forces else 0, grains + 1))
+    rec_pe = np.zeros(rows if spec.record_energy else 0)
+    return rec_u, rec_v, rec_f, rec_pe

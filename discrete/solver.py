@@ -1,0 +1,243 @@
+"""Run one scene with the discrete Hertz-chain solver.
+
+    >>> from taperchain.scene import load_scene
+    >>> result = solve(load_scene(overrides=["chain.grains=20", "chain.taper=0"]))
+    >>> round(result.E_K, 4)
+    0.3554
+
+The orchestration is plain Python: build the chain, pick the time step,
+compile the kernel the scene needs (kernel.py), run it in chunks (progress,
+Ctrl-C safe) and refine the first-peak observables (observables.py).
+
+Units inside: mm, µs, mg, kN, J; outputs say theirs in their names.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from taperchain.errors import SceneError
+from taperchain.scene import Scene, chain_of
+
+from . import kernel as K
+from .chain import Chain
+from .observables import PEAK_THRESHOLD, hermite_extremum
+from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
+
+log = logging.getLogger(__name__)
+
+#: Steps per kernel call: long runs report progress between chunks.
+CHUNK_STEPS = 2_000_000
+#: With ``run.duration_us = "auto"`` a run gives up on the first peaks after
+#: this many (largest) contact times per grain.
+AUTO_DURATION_CONTACTS_PER_GRAIN = 40.0
+
+
+@dataclass
+class Result:
+    """What one run produced. Times in µs, energies in J, forces in kN."""
+
+    scene: Scene
+    chain: Chain
+    dt_us: float
+    steps: int
+    kernel_s: float
+    KE_in_J: float
+    E_K: float | None
+    t_peak_us: float | None
+    F_out_kN: float | None
+    t_F_out_us: float | None
+    energy_error: float | None
+    energy_final_J: float
+    series: dict = field(default_factory=dict)
+
+    @property
+    def grain_steps(self) -> int:
+        return self.steps * self.chain.grains
+
+    def summary(self) -> dict:
+        """The JSON summary of ``taperchain run --json``."""
+        return {
+            "solver": "discrete",
+            "E_K": self.E_K,
+            "F_out_kN": self.F_out_kN,
+            "KE_in_J": self.KE_in_J,
+            "t_peak_us": self.t_peak_us,
+            "t_F_out_us": self.t_F_out_us,
+            "energy_error": self.energy_error,
+            "energy_final_J": self.energy_final_J,
+            "steps": self.steps,
+            "grain_steps": self.grain_steps,
+            "kernel_s": self.kernel_s,
+            "ns_per_grain_step": 1e9 * self.kernel_s / max(self.grain_steps, 1),
+            "dt_us": self.dt_us,
+            "t_end_us": self.steps * self.dt_us,
+            "grains": self.chain.grains,
+            "integrator": self.scene.run.integrator,
+        }
+
+
+def potential_energy_J(chain: Chain, u: np.ndarray, exponent: float) -> float:
+    """Σ a·δⁿ over the closed contacts of displacement ``u`` (seed eq. 1.3)."""
+    d = np.concatenate((u[:-1] - u[1:], [-u[0], u[-1]]))
+    a = np.concatenate((chain.pair_strengths, [chain.wall_strength("head"), chain.wall_strength("tail")]))
+    closed = d > 0
+    return float(np.sum(a[closed] * d[closed] ** exponent))
+
+
+def kernel_spec(scene: Scene, *, recording: bool) -> K.KernelSpec:
+    """The compile-time content of the kernel for a scene (only what it calls for)."""
+    series = set(scene.outputs.series) if recording else set()
+    wants_grains = bool(series & {"positions", "velocities", "kinetic_energy", "energy"})
+    return K.KernelSpec(
+        exponent=scene.contact.exponent,
+        lossy=scene.contact.restitution > 0.0,
+        head_wall=scene.walls.head != "none",
+        tail_wall=scene.walls.tail != "none",
+        record=(2 if wants_grains else 1) if recording else 0,
+        record_forces="contact_forces" in series,
+        record_energy="energy" in series,
+        stop_at_peaks=(not recording) or scene.run.duration_us == "auto",
+        integrator=scene.run.integrator,
+    )
+
+
+def choose_timestep(scene: Scene, chain: Chain) -> float:
+    """The scene's time step, or the automatic one; refuses unstable steps."""
+    v0 = scene.impact.velocity_m_s / 1000.0
+    n = scene.contact.exponent
+    limit = stability_limit_us(chain, v0, n)
+    if scene.run.timestep_us == "auto":
+        return auto_timestep_us(chain, v0, n, scene.run.contact_time_fraction)
+    dt = float(scene.run.timestep_us)
+    if dt > limit:
+        raise SceneError("run.timestep_us", f"{dt:g} µs is too large to be stable: must be ≤ {limit:.4g} µs "
+                                            "(a tenth of the shortest contact time)")
+    return dt
+
+
+def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
+    """Integrate the scene's chain; ``recording`` keeps the scene's output series."""
+    if scene.solver.kind != "discrete":
+        raise SceneError("solver.kind", f"discrete.solve runs only solver.kind = \"discrete\" (got {scene.solver.kind!r})")
+    if scene.run.integrator == "yoshida4" and scene.contact.restitution > 0:
+        raise SceneError("run.integrator", "yoshida4 takes only contact.restitution = 0 (its backward sub-step "
+                                           "would flip the loading/unloading test); use verlet")
+    chain = chain_of(scene)
+    n_exp = scene.contact.exponent
+    v0 = scene.impact.velocity_m_s / 1000.0
+    dt = choose_timestep(scene, chain)
+    spec = kernel_spec(scene, recording=recording)
+
+    masses = chain.masses_mg
+    grains = chain.grains
+    times = contact_times_us(chain, v0, n_exp)
+    if scene.run.duration_us == "auto":
+        t_c = float(times.max()) if times.size else 1.0
+        duration = AUTO_DURATION_CONTACTS_PER_GRAIN * max(grains, 1) * t_c
+    else:
+        duration = float(scene.run.duration_us)
+    nsteps = max(1, int(math.ceil(duration / dt - 1e-9)))
+
+    if recording:
+        if scene.outputs.interval_us == "auto":
+            interval = 0.05 * float(times.min()) if times.size else duration / 2000.0
+        else:
+            interval = float(scene.outputs.interval_us)
+        rec_every = max(1, int(round(interval / dt)))
+    else:
+        rec_every = nsteps + 1
+    rows = nsteps // rec_every + 1
+    rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, grains, rows)
+
+    u = np.zeros(grains)
+    v = np.zeros(grains)
+    v[0] = v0
+    acc = np.zeros(grains)
+    inv_mass = 1.0 / masses
+    k = n_exp * chain.pair_strengths
+    k_head = n_exp * chain.wall_strength("head")
+    k_tail = n_exp * chain.wall_strength("tail")
+    previous = np.zeros(grains + 1)
+    keep = 1.0 - scene.contact.restitution
+    forces = np.zeros(grains + 1)
+    ke_in = 0.5 * masses[0] * v0**2
+    events = np.zeros(K.EV_SIZE)
+    events[K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
+    if grains == 1:  # the head is the tail: its kinetic energy peaks at t = 0
+        events[K.EV_KE_FOUND] = 1.0
+
+    integrate, accelerations = K.build_kernel(spec)
+    accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces)
+    if spec.record:
+        if spec.record == 1:
+            rec_v[0, 0] = v[0]
+        else:
+            rec_u[0], rec_v[0] = u, v
+
+    done = 0
+    kernel_s = 0.0
+    while done < nsteps:
+        chunk = min(CHUNK_STEPS, nsteps - done)
+        start = time.perf_counter()
+        last = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, chunk,
+                         rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, done)
+        kernel_s += time.perf_counter() - start
+        stopped = last < done + chunk
+        done = last
+        if progress is not None:
+            progress(done, nsteps)
+        if stopped:
+            break
+
+    e_k, t_peak, f_out, t_f = _refine_peaks(events, chain, masses, ke_in, k_tail, n_exp, dt)
+    energy = 0.5 * float(np.sum(masses * v * v)) + potential_energy_J(chain, u, n_exp)
+    lossless = scene.contact.restitution == 0.0
+    energy_error = (energy - ke_in) / ke_in if lossless else None
+
+    series = {}
+    if recording:
+        used = done // rec_every + 1
+        series = _series(spec, chain, dt * rec_every, used, rec_u, rec_v, rec_f, rec_pe)
+    return Result(scene, chain, dt, done, kernel_s, ke_in, e_k, t_peak, f_out, t_f,
+                  energy_error, energy, series)
+
+
+def _refine_peaks(events, chain, masses, ke_in, k_tail, n_exp, dt):
+    """E_K, t_peak, F_out, t_F from the kernel's brackets (observables.py)."""
+    e_k = t_peak = f_out = t_f = None
+    if chain.grains == 1:
+        e_k, t_peak = 1.0, 0.0
+    elif events[K.EV_KE_FOUND] > 0:
+        b = K.EV_KE_BRACKET
+        tau, v_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
+        e_k = 0.5 * masses[-1] * v_peak**2 / ke_in
+        t_peak = (events[K.EV_KE_STEP] - 1) * dt + tau
+    if events[K.EV_F_FOUND] > 0:
+        b = K.EV_F_BRACKET
+        tau, u_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
+        f_out = k_tail * u_peak ** (n_exp - 1.0)
+        t_f = (events[K.EV_F_STEP] - 1) * dt + tau
+    return e_k, t_peak, f_out, t_f
+
+
+def _series(spec, chain, interval, rows, rec_u, rec_v, rec_f, rec_pe) -> dict:
+    """Recorded arrays in output units: t_us, v_m_s, z_mm, ... (rows × columns)."""
+    out = {"t_us": interval * np.arange(rows)}
+    v = rec_v[:rows]
+    out["head_v_m_s"] = 1000.0 * v[:, 0]
+    if spec.record == 2:
+        out["z_mm"] = chain.centres_mm[None, :] + rec_u[:rows]
+        out["v_m_s"] = 1000.0 * v
+        out["ke_J"] = 0.5 * chain.masses_mg[None, :] * v * v
+    if spec.record_forces:
+        out["force_kN"] = rec_f[:rows]
+    if spec.record_energy:
+        ke = 0.5 * np.sum(chain.masses_mg[None, :] * v * v, axis=1)
+        out["system_ke_J"] = ke
+        out["system_pe_J"] = rec_pe[:rows]
+    return out

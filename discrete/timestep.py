@@ -1,0 +1,73 @@
+"""The automatic time step: a fixed fraction of the shortest contact time.
+
+For a power-law contact V = a·δⁿ between bodies of reduced mass m* closing at
+speed v, energy conservation gives the maximum overlap and the duration:
+
+    δ_m = (m* v² / (2a))^(1/n),   t_c = 2 I(n)·δ_m / v,
+    I(n) = ∫₀¹ du/√(1 − uⁿ) = √π·Γ(1 + 1/n)/Γ(1/2 + 1/n).
+
+For Hertz (n = 5/2, a = 2/(5D)·√R*) this is t_c = 2.868·(m*²/(R*·E*²·v))^(1/5)
+(PHYSICS.md). The closing speed of every contact is taken as the highest
+grain speed the lossless hard-sphere cascade predicts (seed eq. 2.5:
+v_{i+1} = 2 m_i/(m_i + m_{i+1})·v_i, never below the impact speed), which is
+conservative: t_c ∝ v^(−(n−2)/n) shrinks only weakly with speed.
+
+``dt = fraction × min t_c``. The default fraction (``run.contact_time_fraction``,
+1/1500) keeps E_K within 1e-6 of a dt = 1e-5 µs run for the seed's whole
+chapter-2 grid and the decorated chains of chapter 3 (``taperchain accuracy``
+and ``tests/discrete/test_timestep.py`` show it).
+
+Units: mm, µs, mg.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .chain import Chain
+
+
+def contact_time_us(reduced_mass_mg: float, strength: float, speed_mm_us: float, exponent: float) -> float:
+    """Duration of one isolated collision with potential a·δⁿ (formula above)."""
+    integral = math.sqrt(math.pi) * math.gamma(1.0 + 1.0 / exponent) / math.gamma(0.5 + 1.0 / exponent)
+    overlap = (reduced_mass_mg * speed_mm_us**2 / (2.0 * strength)) ** (1.0 / exponent)
+    return 2.0 * integral * overlap / speed_mm_us
+
+
+def cascade_speeds(masses_mg: np.ndarray, speed_mm_us: float) -> np.ndarray:
+    """Hard-sphere grain speeds along the chain, v_{i+1} = 2 m_i/(m_i + m_{i+1})·v_i."""
+    m = np.asarray(masses_mg, dtype=float)
+    gains = 2.0 * m[:-1] / (m[:-1] + m[1:])
+    return speed_mm_us * np.concatenate(([1.0], np.cumprod(gains)))
+
+
+def contact_times_us(chain: Chain, speed_mm_us: float, exponent: float) -> np.ndarray:
+    """Contact time of every pair and present wall at the chain's top speed."""
+    m = chain.masses_mg
+    top = max(speed_mm_us, float(cascade_speeds(m, speed_mm_us).max()))
+    times = [contact_time_us(m[i] * m[i + 1] / (m[i] + m[i + 1]), a, top, exponent)
+             for i, a in enumerate(chain.pair_strengths)]
+    for end, mass in (("head", m[0]), ("tail", m[-1])):
+        a = chain.wall_strength(end)
+        if a > 0.0:
+            times.append(contact_time_us(mass, a, top, exponent))
+    return np.array(times)
+
+
+def auto_timestep_us(chain: Chain, speed_mm_us: float, exponent: float, fraction: float) -> float:
+    """dt = fraction × shortest contact time (the ``"auto"`` time step)."""
+    times = contact_times_us(chain, speed_mm_us, exponent)
+    if times.size == 0:  # a single grain with no walls never collides
+        return fraction * 1.0
+    return fraction * float(times.min())
+
+
+def stability_limit_us(chain: Chain, speed_mm_us: float, exponent: float) -> float:
+    """Largest time step we accept: a tenth of the shortest contact time.
+
+    Verlet on a contact resolved by fewer than ~10 steps loses energy by tens
+    of per cent or lets grains pass through each other; such a step is refused.
+    """
+    times = contact_times_us(chain, speed_mm_us, exponent)
+    return 0.1 * float(times.min()) if times.size else math.inf
