@@ -49,7 +49,7 @@ echo "setup: venv $VENV"
 "$VENV/bin/python" -c "import numpy; print('numpy==' + numpy.__version__)" > "$VENV/constraints.txt"
 PIP=("$VENV/bin/python" -m pip install -q --disable-pip-version-check -c "$VENV/constraints.txt")
 "${PIP[@]}" "numba>=0.57" "pytest>=7" "gmsh>=4.11" "meshio>=5.3" "vtk>=9.4" "pyvista>=0.46"
-"${PIP[@]}" --no-deps -e "$HERE"
+"${PIP[@]}" --no-deps --config-settings editable_mode=compat -e "$HERE"
 if [ -n "$fem_msg" ]; then echo "$fem_msg" > "$VENV/fem-unavailable"; else rm -f "$VENV/fem-unavailable"; fi
 echo "$need_hash" > "$STAMP"
 echo "setup: done"

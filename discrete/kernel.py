@@ -66,7 +66,7 @@ def build_kernel(spec: KernelSpec):
     law = power_law(spec.exponent)
     n_exp = float(spec.exponent)
     lossy, head_wall, tail_wall = spec.lossy, spec.head_wall, spec.tail_wall
-    record, rec_f, rec_e = spec.record, spec.record_forces, spec.record_energy
+    record, want_forces, want_energy = spec.record, spec.record_forces, spec.record_energy
     stop = spec.stop_at_peaks
 
     @numba.njit(fastmath={"contract"}, error_model="numpy")
@@ -80,53 +80,53 @@ def build_kernel(spec: KernelSpec):
             d = u[i] - u[i + 1]
             if d > 0.0:
                 f = k[i] * law(d)
-                if rec_e:
+                if want_energy:
                     pe += f * d / n_exp
                 if lossy:
                     f *= unloading_factor(d, previous[i], keep)
                     previous[i] = d
                 acc[i] -= f
                 acc[i + 1] += f
-                if rec_f:
+                if want_forces:
                     forces[i] = f
             else:
                 if lossy:
                     previous[i] = 0.0
-                if rec_f:
+                if want_forces:
                     forces[i] = 0.0
         if head_wall:
             d = -u[0]
             if d > 0.0:
                 f = k_head * law(d)
-                if rec_e:
+                if want_energy:
                     pe += f * d / n_exp
                 if lossy:
                     f *= unloading_factor(d, previous[n - 1], keep)
                     previous[n - 1] = d
                 acc[0] += f
-                if rec_f:
+                if want_forces:
                     forces[n - 1] = f
             else:
                 if lossy:
                     previous[n - 1] = 0.0
-                if rec_f:
+                if want_forces:
                     forces[n - 1] = 0.0
         if tail_wall:
             d = u[n - 1]
             if d > 0.0:
                 f = k_tail * law(d)
-                if rec_e:
+                if want_energy:
                     pe += f * d / n_exp
                 if lossy:
                     f *= unloading_factor(d, previous[n], keep)
                     previous[n] = d
                 acc[n - 1] -= f
-                if rec_f:
+                if want_forces:
                     forces[n] = f
             else:
                 if lossy:
                     previous[n] = 0.0
-                if rec_f:
+                if want_forces:
                     forces[n] = 0.0
         for i in range(n):
             acc[i] *= inv_mass[i]
@@ -214,10 +214,10 @@ def build_kernel(spec: KernelSpec):
                         for j in range(n):
                             rec_u[r, j] = u[j]
                             rec_v[r, j] = v[j]
-                    if rec_f:
+                    if want_forces:
                         for j in range(forces.shape[0]):
                             rec_f[r, j] = forces[j]
-                    if rec_e:
+                    if want_energy:
                         rec_pe[r] = pe
             if stop and ke_found and (f_found or not tail_wall):
                 return step

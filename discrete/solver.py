@@ -179,6 +179,9 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
         else:
             rec_u[0], rec_v[0] = u, v
 
+    # compile (or fetch) before timing: zero steps
+    integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, 0,
+              rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)
     done = 0
     kernel_s = 0.0
     while done < nsteps:

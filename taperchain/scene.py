@@ -236,8 +236,10 @@ class Scene:
     source: str = "<default>"
 
     def to_dict(self) -> dict:
-        """Every key with its value (defaults included), as nested dicts."""
-        return {s: {k: getattr(getattr(self, s), k) for k in SCHEMA[s]} for s in SCHEMA}
+        """Every key that applies to this scene with its value (defaults included)."""
+        skip = not_applicable(self)
+        return {s: {k: getattr(getattr(self, s), k) for k in SCHEMA[s] if f"{s}.{k}" not in skip}
+                for s in SCHEMA}
 
     def get(self, path: str):
         section, key = path.split(".", 1)
@@ -309,6 +311,19 @@ def build_scene(raw: dict, *, source: str = "<default>") -> Scene:
     return scene
 
 
+def not_applicable(scene: Scene) -> set[str]:
+    """Keys that mean nothing for this scene (and may not be set)."""
+    kind = scene.chain.kind
+    skip = set()
+    if kind != "decorated":
+        skip.add("chain.interstitial")
+    if kind == "custom":
+        skip |= {"chain.taper", "chain.head_radius_mm", "impact.end"}
+    else:
+        skip.add("chain.radii_mm")
+    return skip
+
+
 def _check_consistency(scene: Scene) -> None:
     """Cross-key rules (decorated needs odd N, custom needs radii, ...)."""
     c = scene.chain
@@ -364,3 +379,21 @@ def chain_of(scene: Scene):
     else:
         radii = np.asarray(c.radii_mm, dtype=float)
     return Chain(radii, material_of(c.material), scene.walls.head, scene.walls.tail)
+
+
+def schema_markdown() -> str:
+    """The scene reference (docs/scenes.md), generated from :data:`SCHEMA`."""
+    lines = ["# Scene keys", "",
+             "Generated from `taperchain/scene.py` (`python -m taperchain.scene > docs/scenes.md`).",
+             "Set them in a TOML scene file or with `--set section.key=value`.", ""]
+    for section, keys in SCHEMA.items():
+        lines += [f"## [{section}]", "", "| key | default | meaning |", "|---|---|---|"]
+        for key, spec in keys.items():
+            meaning = spec.doc + (f" (one of: {', '.join(map(str, spec.choices))})" if spec.choices else "")
+            lines.append(f"| `{section}.{key}` | `{spec.default!r}` | {meaning} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(schema_markdown())

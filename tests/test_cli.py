@@ -1,0 +1,142 @@
+"""The command line: the run outputs, and bad input as one-line errors with exit 2."""
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from taperchain.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cli(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+# --------------------------------------------------------------------------
+# Bad input: each case names the key, gives the allowed range, exits 2,
+# prints no traceback and leaves no output directory behind.
+
+BAD = [
+    (["--set", "chain.grain=20"], "chain.grain", "did you mean 'chain.grains'"),
+    (["--set", "chian.grains=20"], "chian", "did you mean 'chain'"),
+    (["--set", "chain.grains=ten"], "chain.grains", "integer"),
+    (["--set", "chain.grains=2.5"], "chain.grains", "integer"),
+    (["--set", "chain.grains=0"], "chain.grains", "[1,"),
+    (["--set", "chain.taper=1.0"], "chain.taper", "[0.0, 1.0)"),
+    (["--set", "chain.taper=-0.1"], "chain.taper", "[0.0, 1.0)"),
+    (["--set", "chain.kind=decorated", "--set", "chain.grains=6"], "chain.grains", "odd"),
+    (["--set", "chain.kind=decorated", "--set", "chain.grains=5", "--set", "chain.interstitial=0"],
+     "chain.interstitial", "(0.0, 1.0]"),
+    (["--set", "chain.kind=decorated", "--set", "chain.grains=5", "--set", "chain.interstitial=-0.2"],
+     "chain.interstitial", "(0.0, 1.0]"),
+    (["--set", "contact.restitution=1.0"], "contact.restitution", "[0.0, 1.0)"),
+    (["--set", "contact.restitution=-0.01"], "contact.restitution", "[0.0, 1.0)"),
+    (["--set", "contact.exponent=1.0"], "contact.exponent", "(1.0,"),
+    (["--set", "contact.exponent=0.5"], "contact.exponent", "(1.0,"),
+    (["--set", "impact.velocity_m_s=0"], "impact.velocity_m_s", "(0.0,"),
+    (["--set", "impact.velocity_m_s=-10"], "impact.velocity_m_s", "(0.0,"),
+    (["--set", "run.timestep_us=5"], "run.timestep_us", "too large to be stable"),
+    (["--set", "run.timestep_us=0"], "run.timestep_us", "(0.0,"),
+    (["--set", "chain.material=unobtainium"], "chain.material", "allowed: SiC, Ti6Al4V, Cu, steel"),
+    (["--set", "chain.material=Sic"], "chain.material", "did you mean 'SiC'"),
+    (["--set", "chain.material={E_GPa=100, nu=0.7, density_kg_m3=4000}"], "chain.material", "nu must be in"),
+    (["--set", "walls.tail=soft"], "walls.tail", "allowed: elastic, rigid, none"),
+    (["--set", "impact.end=middle"], "impact.end", "allowed: large, small"),
+    (["--set", "chain.kind=custom"], "chain.radii_mm", "required"),
+    (["--set", "chain.kind=custom", "--set", "chain.radii_mm=[5, -1]"], "chain.radii_mm", "> 0"),
+    (["--set", "chain.radii_mm=[5, 4]"], "chain.radii_mm", "only for chain.kind"),
+    (["--set", "chain.interstitial=0.3"], "chain.interstitial", "only for chain.kind"),
+    (["--set", "outputs.series=['head_velocity', 'pressure']"], "outputs.series", "unknown 'pressure'"),
+    (["--set", "run.integrator=yoshida4", "--set", "contact.restitution=0.05"], "run.integrator", "restitution = 0"),
+    (["--set", "chain.grains"], "chain.grains", "section.key=value"),
+]
+
+
+@pytest.mark.parametrize("argv, key, phrase", BAD, ids=[b[1] + ":" + " ".join(b[0][1::2]) for b in BAD])
+def test_bad_input_is_one_line_exit_2_no_output(capsys, tmp_path, argv, key, phrase):
+    out_dir = tmp_path / "out"
+    code, out, err = cli(capsys, "run", *argv, "--out", str(out_dir))
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("taperchain: error: ")
+    assert key in lines[0] and phrase in lines[0], lines[0]
+    assert "Traceback" not in err
+    assert not out_dir.exists()
+    assert list(tmp_path.iterdir()) == []   # no staging folder left either
+
+
+def test_bad_scene_file(capsys, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[chain]\ngrains = \n")
+    code, _, err = cli(capsys, "run", str(bad))
+    assert code == 2 and "not valid TOML" in err and len(err.strip().splitlines()) == 1
+    code, _, err = cli(capsys, "run", str(tmp_path / "missing.toml"))
+    assert code == 2 and "not found" in err
+
+
+def test_fem_request_is_refused_cleanly(capsys, tmp_path):
+    code, _, err = cli(capsys, "run", "--set", "solver.kind=fem", "--out", str(tmp_path / "o"))
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "solver.kind" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_console_script_exit_code_without_traceback():
+    proc = subprocess.run([sys.executable, "-m", "taperchain.cli", "run", "--set", "chain.grains=0"],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+
+
+# --------------------------------------------------------------------------
+# Good runs
+
+
+def test_json_summary_has_the_promised_fields(capsys):
+    code, out, _ = cli(capsys, "run", "--json")
+    assert code == 0
+    summary = json.loads(out)
+    for key in ("E_K", "F_out_kN", "KE_in_J", "t_peak_us", "energy_error", "steps", "grain_steps", "kernel_s"):
+        assert key in summary
+    # KE_in = ½ m v², m = 4/3 π r³ ρ for the 5 mm Ti6Al4V head at 10 m/s
+    mass = 4 / 3 * 3.141592653589793 * 5.0**3 * 4.42
+    assert summary["KE_in_J"] == pytest.approx(0.5 * mass * 0.01**2, rel=1e-12)
+    assert summary["grain_steps"] == 10 * summary["steps"]
+    assert abs(summary["energy_error"]) < 1e-5
+
+
+def test_out_writes_series_with_units(capsys, tmp_path):
+    scene = ROOT / "scenes" / "lossy_sic.toml"
+    code, out, _ = cli(capsys, "run", str(scene), "--out", str(tmp_path / "o"), "--json")
+    assert code == 0
+    files = {p.name for p in (tmp_path / "o").iterdir()}
+    assert {"head_velocity.csv", "kinetic_energy.csv", "contact_forces.csv", "energy.csv",
+            "series.npz", "summary.json", "scene.toml"} <= files
+    assert "positions.csv" not in files            # not asked for, not written
+    with open(tmp_path / "o" / "head_velocity.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["t_us", "v_m_s"]
+    assert float(rows[1][1]) == pytest.approx(10.0)
+    # 500 µs sampled every 0.5 µs
+    assert float(rows[-1][0]) == pytest.approx(500.0, abs=0.5)
+    with open(tmp_path / "o" / "energy.csv") as fh:
+        header = next(csv.reader(fh))
+    assert header == ["t_us", "KE_J", "PE_J", "E_J"]
+    # the scene record is itself a valid scene that reproduces the run
+    from taperchain.scene import load_scene
+    again = load_scene(tmp_path / "o" / "scene.toml")
+    assert again.contact.restitution == 0.05 and again.chain.material == "SiC"
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "scenes").glob("*.toml")), ids=lambda p: p.name)
+def test_example_scenes_run(capsys, path):
+    code, out, _ = cli(capsys, "run", str(path), "--json")
+    assert code == 0
+    assert 0.0 < json.loads(out)["E_K"] <= 1.0
