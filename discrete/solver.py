@@ -54,6 +54,7 @@ class Result:
     energy_error: float | None
     energy_final_J: float
     series: dict = field(default_factory=dict)
+    interrupted: bool = False
 
     @property
     def grain_steps(self) -> int:
@@ -78,6 +79,7 @@ class Result:
             "t_end_us": self.steps * self.dt_us,
             "grains": self.chain.grains,
             "integrator": self.scene.run.integrator,
+            "interrupted": self.interrupted,
         }
 
 
@@ -184,18 +186,23 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
               rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)
     done = 0
     kernel_s = 0.0
-    while done < nsteps:
-        chunk = min(CHUNK_STEPS, nsteps - done)
-        start = time.perf_counter()
-        last = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, chunk,
-                         rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, done)
-        kernel_s += time.perf_counter() - start
-        stopped = last < done + chunk
-        done = last
-        if progress is not None:
-            progress(done, nsteps)
-        if stopped:
-            break
+    interrupted = False
+    try:
+        while done < nsteps:
+            chunk = min(CHUNK_STEPS, nsteps - done)
+            start = time.perf_counter()
+            last = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, chunk,
+                             rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, done)
+            kernel_s += time.perf_counter() - start
+            stopped = last < done + chunk
+            done = last
+            if progress is not None:
+                progress(done, nsteps)
+            if stopped:
+                break
+    except KeyboardInterrupt:  # keep the finished steps: the caller writes them
+        interrupted = True
+        log.warning("interrupted at t = %.6g µs; keeping the %d steps done", done * dt, done)
 
     e_k, t_peak, f_out, t_f = _refine_peaks(events, chain, masses, ke_in, k_tail, n_exp, dt)
     energy = 0.5 * float(np.sum(masses * v * v)) + potential_energy_J(chain, u, n_exp)
@@ -207,7 +214,7 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
         used = done // rec_every + 1
         series = _series(spec, chain, dt * rec_every, used, rec_u, rec_v, rec_f, rec_pe)
     return Result(scene, chain, dt, done, kernel_s, ke_in, e_k, t_peak, f_out, t_f,
-                  energy_error, energy, series)
+                  energy_error, energy, series, interrupted)
 
 
 def _refine_peaks(events, chain, masses, ke_in, k_tail, n_exp, dt):

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import logging
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -80,8 +81,12 @@ def main(args) -> int:
         raise SceneError("solver.kind", "the FEM solver is not part of this build yet; allowed here: discrete")
     from discrete.solver import solve
 
+    from .progress import Progress
+
     recording = args.out is not None
-    result = solve(scene, recording=recording)
+    progress = Progress("run")
+    result = solve(scene, recording=recording, progress=progress)
+    progress.close()
     summary = result.summary()
     if result.E_K is None:
         log.warning("the tail grain's first kinetic-energy peak was not reached; raise run.duration_us")
@@ -95,6 +100,10 @@ def main(args) -> int:
         print(json.dumps(summary))
     else:
         _print_human(summary, scene)
+    if result.interrupted:
+        print(f"taperchain: interrupted; kept the {result.steps} steps done"
+              + (f" in {args.out}" if recording else ""), file=sys.stderr)
+        return 130
     return 0
 
 
