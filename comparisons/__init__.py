@@ -1,0 +1,1 @@
+"""Comparisons: the seed's figures regenerated (figures.py) and cross-model checks."""
