@@ -22,6 +22,25 @@ with the tail wall (v changes sign). It stores the bracketing states in
 ``events`` so the caller can refine them to O(dt⁴) (observables.py) and,
 when only those are wanted, stops as soon as they are known.
 
+Speed (measured by ``taperchain bench``, discrete/bench.py). The force pass
+is branchless so that LLVM vectorises it (``vsqrtpd``): each contact's
+overlap is clipped, ``δ ← δ if δ > δ_open else 0``, its force (0 when open)
+written to ``forces``, and ``acc_i = (F_{i−1,i} − F_{i,i+1})/m_i`` formed in a
+second vector loop. These are the same floating-point operations, in the
+same order, as the branchy loop this replaced.
+
+Open below a floor. A chain that starts just touching carries a precursor
+ahead of the pulse whose overlaps fall super-exponentially from grain to
+grain (δ_{i+1} ∝ δ_i^(n−1)·dt²) down through the subnormal range
+(< 2.2e-308), where every arithmetic operation costs ~100× more. A contact
+therefore counts as open while δ^(n−1) < :data:`FORCE_LAW_FLOOR` = 1e-200
+(δ < 1e-133 mm for Hertz): its force would be ~1e-200 kN, some 190 orders of
+magnitude below anything that reaches an observable, and no subnormal number
+is formed (k·δ^(n−1)·dt²/m stays far above 1e-308). E_K, F_out and the
+energies are unchanged bit for bit on the seed scenes
+(tests/discrete/test_kernel_speedpaths.py); the N = 20 kernel is ~1.5×
+faster for it.
+
 Units: mm, µs, mg, kN.
 """
 from __future__ import annotations
@@ -40,6 +59,9 @@ EV_THRESHOLD, EV_KE_FOUND, EV_KE_STEP, EV_F_FOUND, EV_F_STEP = 0, 1, 2, 3, 4
 EV_KE_BRACKET = 5   # v0, a0, v1, a1 of the tail grain around the KE peak
 EV_F_BRACKET = 9    # u0, v0, u1, v1 of the tail grain around the wall-overlap peak
 EV_SIZE = 13
+
+#: A contact is open while δ^(n−1) is below this (module docstring: no subnormals).
+FORCE_LAW_FLOOR = 1.0e-200
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -60,107 +82,87 @@ class KernelSpec:
     integrator: str = "verlet"
 
 
+def open_below(exponent: float) -> float:
+    """Overlap δ_open (mm) below which a contact counts as open: δ_open^(n−1) = FORCE_LAW_FLOOR."""
+    return FORCE_LAW_FLOOR ** (1.0 / (exponent - 1.0))
+
+
 @lru_cache(maxsize=64)
 def build_kernel(spec: KernelSpec):
     """Compile the integrator for ``spec`` (cached per spec)."""
     law = power_law(spec.exponent)
     n_exp = float(spec.exponent)
+    floor = open_below(spec.exponent)
     lossy, head_wall, tail_wall = spec.lossy, spec.head_wall, spec.tail_wall
     record, want_forces, want_energy = spec.record, spec.record_forces, spec.record_energy
     stop = spec.stop_at_peaks
 
-    @numba.njit(fastmath={"contract"}, error_model="numpy")
-    def accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces):
-        """acc = F/m from the overlaps of ``u``; returns the potential energy Σ a·δⁿ."""
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def contact_forces(u, k, k_head, k_tail, previous, keep, g):
+        """Contact forces in chain order into ``g`` (N+1,); returns the potential energy.
+
+        g[0] is the head wall, g[i+1] the pair (i, i+1), g[N] the tail wall;
+        0 when open. No branch in the pair loop, so it is vectorised.
+        """
         n = u.shape[0]
         pe = 0.0
-        for i in range(n):
-            acc[i] = 0.0
         for i in range(n - 1):
             d = u[i] - u[i + 1]
-            if d > 0.0:
-                f = k[i] * law(d)
-                if want_energy:
-                    pe += f * d / n_exp
-                if lossy:
-                    f *= unloading_factor(d, previous[i], keep)
-                    previous[i] = d
-                acc[i] -= f
-                acc[i + 1] += f
-                if want_forces:
-                    forces[i] = f
-            else:
-                if lossy:
-                    previous[i] = 0.0
-                if want_forces:
-                    forces[i] = 0.0
+            d = d if d > floor else 0.0
+            f = k[i] * law(d)
+            if want_energy:
+                pe += f * d / n_exp
+            if lossy:
+                f *= unloading_factor(d, previous[i], keep)
+                previous[i] = d
+            g[i + 1] = f
+        f = 0.0
         if head_wall:
             d = -u[0]
-            if d > 0.0:
-                f = k_head * law(d)
-                if want_energy:
-                    pe += f * d / n_exp
-                if lossy:
-                    f *= unloading_factor(d, previous[n - 1], keep)
-                    previous[n - 1] = d
-                acc[0] += f
-                if want_forces:
-                    forces[n - 1] = f
-            else:
-                if lossy:
-                    previous[n - 1] = 0.0
-                if want_forces:
-                    forces[n - 1] = 0.0
+            d = d if d > floor else 0.0
+            f = k_head * law(d)
+            if want_energy:
+                pe += f * d / n_exp
+            if lossy:
+                f *= unloading_factor(d, previous[n - 1], keep)
+                previous[n - 1] = d
+        g[0] = f
+        f = 0.0
         if tail_wall:
             d = u[n - 1]
-            if d > 0.0:
-                f = k_tail * law(d)
-                if want_energy:
-                    pe += f * d / n_exp
-                if lossy:
-                    f *= unloading_factor(d, previous[n], keep)
-                    previous[n] = d
-                acc[n - 1] -= f
-                if want_forces:
-                    forces[n] = f
-            else:
-                if lossy:
-                    previous[n] = 0.0
-                if want_forces:
-                    forces[n] = 0.0
-        for i in range(n):
-            acc[i] *= inv_mass[i]
+            d = d if d > floor else 0.0
+            f = k_tail * law(d)
+            if want_energy:
+                pe += f * d / n_exp
+            if lossy:
+                f *= unloading_factor(d, previous[n], keep)
+                previous[n] = d
+        g[n] = f
         return pe
 
-    if spec.integrator == "verlet":
-        @numba.njit(fastmath={"contract"}, error_model="numpy")
-        def advance(u, v, acc, h, k, k_head, k_tail, inv_mass, previous, keep, forces):
-            """One velocity-Verlet step of size h (seed §1.3.5)."""
-            n = u.shape[0]
-            for j in range(n):
-                u[j] += h * v[j] + 0.5 * h * h * acc[j]
-                v[j] += 0.5 * h * acc[j]
-            pe = accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces)
-            for j in range(n):
-                v[j] += 0.5 * h * acc[j]
-            return pe
-    else:
-        w1, w0 = YOSHIDA_W1, YOSHIDA_W0
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def to_record_layout(g, forces):
+        """Chain-order forces ``g`` into the recorded layout (pairs, head wall, tail wall)."""
+        n = g.shape[0] - 1
+        for i in range(n - 1):
+            forces[i] = g[i + 1]
+        forces[n - 1] = g[0]
+        forces[n] = g[n]
 
-        @numba.njit(fastmath={"contract"}, error_model="numpy")
-        def advance(u, v, acc, h, k, k_head, k_tail, inv_mass, previous, keep, forces):
-            """Yoshida's 4th-order composition of three Verlet steps (w1, w0, w1)."""
-            n = u.shape[0]
-            pe = 0.0
-            for w in (w1, w0, w1):
-                s = w * h
-                for j in range(n):
-                    u[j] += s * v[j] + 0.5 * s * s * acc[j]
-                    v[j] += 0.5 * s * acc[j]
-                pe = accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces)
-                for j in range(n):
-                    v[j] += 0.5 * s * acc[j]
-            return pe
+    @numba.njit(fastmath={"contract"}, error_model="numpy")
+    def accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces):
+        """acc = F/m from the overlaps of ``u``, forces into ``forces``; returns Σ a·δⁿ."""
+        n = u.shape[0]
+        g = np.empty(n + 1)
+        pe = contact_forces(u, k, k_head, k_tail, previous, keep, g)
+        for i in range(n):
+            acc[i] = (g[i] - g[i + 1]) * inv_mass[i]
+        to_record_layout(g, forces)
+        return pe
+
+    # velocity Verlet (seed §1.3.5) is one sub-step of weight 1; Yoshida's
+    # 4th-order composition three Verlet sub-steps of weights (w1, w0, w1)
+    weights = (1.0,) if spec.integrator == "verlet" else (YOSHIDA_W1, YOSHIDA_W0, YOSHIDA_W1)
 
     @numba.njit(fastmath={"contract"}, error_model="numpy")
     def integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, h, nsteps,
@@ -171,6 +173,7 @@ def build_kernel(spec: KernelSpec):
         initial state, filled by the caller).
         """
         n = u.shape[0]
+        g = np.empty(n + 1)  # contact forces in chain order (contact_forces)
         t = n - 1
         threshold = events[EV_THRESHOLD]
         ke_found = events[EV_KE_FOUND] > 0.0
@@ -179,7 +182,16 @@ def build_kernel(spec: KernelSpec):
         a_prev = acc[t]
         u_prev = u[t]
         for step in range(step0 + 1, step0 + nsteps + 1):
-            pe = advance(u, v, acc, h, k, k_head, k_tail, inv_mass, previous, keep, forces)
+            pe = 0.0
+            for w in weights:
+                s = w * h
+                for j in range(n):  # drift and first half kick
+                    u[j] += s * v[j] + 0.5 * s * s * acc[j]
+                    v[j] += 0.5 * s * acc[j]
+                pe = contact_forces(u, k, k_head, k_tail, previous, keep, g)
+                for j in range(n):  # vectorised: acc_j = (F_{j−1,j} − F_{j,j+1})/m_j, second half kick
+                    acc[j] = (g[j] - g[j + 1]) * inv_mass[j]
+                    v[j] += 0.5 * s * acc[j]
             vt = v[t]
             at = acc[t]
             if not ke_found:
@@ -215,6 +227,7 @@ def build_kernel(spec: KernelSpec):
                             rec_u[r, j] = u[j]
                             rec_v[r, j] = v[j]
                     if want_forces:
+                        to_record_layout(g, forces)
                         for j in range(forces.shape[0]):
                             rec_f[r, j] = forces[j]
                     if want_energy:

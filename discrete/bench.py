@@ -1,0 +1,199 @@
+"""``taperchain bench``: speed of the single-chain kernel against two baselines.
+
+1. ns per grain-step of our kernel (kernel.py) for the seed's N = 20 simple
+   chain (q = 0, Ti6Al4V, 10 m/s, elastic walls), one row with ω = 0 and one
+   with ω > 0, against a straight C++ transcription of the seed's Appendix A
+   program (benchmarks/seed_taperchain.cpp: ``pow`` per contact, the
+   ``overbefore`` restitution test), compiled here with ``g++ -O3``. Both run
+   the same time step for the same fixed number of steps (no early stop), and
+   both report the tail grain's first kinetic-energy peak, which must agree
+   (same physics, same dt: to ~1e-12, printed as ``dE_K``).
+2. Wall time to the first peak (whole ``solve`` call for ours) of scipy ``solve_ivp`` (DOP853, discrete/odeint.py)
+   at matched accuracy: the loosest rtol (half decades) whose E_K is within the
+   E_K error of our automatic time step, both measured against DOP853 at
+   rtol = 1e-12.
+
+Times: each figure is the minimum over ``repeats`` runs of the thread's CPU
+time (robust when the machine is shared; the wall-clock figures are in
+``--json``). Compilation is never timed.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import math
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+from taperchain.errors import UnavailableError
+from taperchain.scene import Scene, chain_of, load_scene
+
+from . import kernel as K
+from .observables import PEAK_THRESHOLD, hermite_extremum
+from .solver import kernel_spec, solve
+
+log = logging.getLogger(__name__)
+
+SOURCE = Path(__file__).resolve().parent.parent / "benchmarks" / "seed_taperchain.cpp"
+BUILD = SOURCE.parent / "build"
+SCENE = ["chain.grains=20", "chain.taper=0", "chain.material=Ti6Al4V", "impact.velocity_m_s=10"]
+LOSSY_OMEGA = 0.05
+DT_US = 1.0e-3
+REFERENCE_RTOL = 1.0e-12
+RTOLS = [10.0 ** (-e / 2) for e in range(8, 23)]  # 1e-4 … 1e-11 in half decades
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--quick", action="store_true", help="shorter runs, fewer repeats (a few seconds)")
+    parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
+
+
+def compile_seed_program() -> Path:
+    """``g++ -O3`` the transcription into benchmarks/build/ (git-ignored)."""
+    gxx = shutil.which("g++")
+    if gxx is None:
+        raise UnavailableError("g++ is not installed: the C++ baseline cannot be compiled")
+    BUILD.mkdir(exist_ok=True)
+    exe = BUILD / "seed_taperchain"
+    subprocess.run([gxx, "-O3", "-o", str(exe), str(SOURCE)], check=True)
+    return exe
+
+
+def run_seed_program(exe: Path, scene: Scene, *, dt_us: float, steps: int) -> dict:
+    """One run of the C++ program for ``scene``'s chain; its ``key = value`` lines as a dict."""
+    chain = chain_of(scene)
+    material = chain.material
+    args = [str(exe), "--nptles", str(chain.grains), "--q", repr(100.0 * scene.chain.taper),
+            "--xn", repr(scene.contact.exponent), "--dt", repr(dt_us), "--nsteps", str(steps - 1),
+            "--epsilon", repr(1.0 - scene.contact.restitution), "--rho", repr(material.density_mg_mm3),
+            "--D", repr(material.compliance_mm2_kN), "--rlarge", repr(float(chain.radii_mm[0])),
+            "--vnin", repr(-scene.impact.velocity_m_s / 1000.0)]
+    out = subprocess.run(args, check=True, capture_output=True, text=True).stdout
+    return {k.strip(): float(v) for k, v in (line.split("=") for line in out.splitlines() if "=" in line)}
+
+
+def time_kernel(scene: Scene, *, dt_us: float, steps: int) -> dict:
+    """Our kernel for a fixed number of steps (no early stop): CPU and wall seconds, E_K."""
+    chain = chain_of(scene)
+    spec = dataclasses.replace(kernel_spec(scene, recording=False), stop_at_peaks=False)
+    integrate, accelerations = K.build_kernel(spec)
+    n, n_exp = chain.grains, scene.contact.exponent
+    v0 = scene.impact.velocity_m_s / 1000.0
+    masses = chain.masses_mg
+    u, v, acc = np.zeros(n), np.zeros(n), np.zeros(n)
+    v[0] = v0
+    k = n_exp * chain.pair_strengths
+    k_head, k_tail = n_exp * chain.wall_strength("head"), n_exp * chain.wall_strength("tail")
+    previous, forces = np.zeros(n + 1), np.zeros(n + 1)
+    keep = 1.0 - scene.contact.restitution
+    ke_in = 0.5 * masses[0] * v0**2
+    events = np.zeros(K.EV_SIZE)
+    events[K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
+    rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, n, 1)
+    args = (k, k_head, k_tail, 1.0 / masses, previous, keep, dt_us)
+    accelerations(u, acc, k, k_head, k_tail, 1.0 / masses, previous, keep, forces)
+    integrate(u, v, acc, *args, 0, steps + 1, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)  # compile
+    wall, cpu = time.perf_counter(), time.thread_time()
+    integrate(u, v, acc, *args, steps, steps + 1, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)
+    cpu, wall = time.thread_time() - cpu, time.perf_counter() - wall
+    e_k = None
+    if events[K.EV_KE_FOUND] > 0:
+        b = K.EV_KE_BRACKET
+        _, v_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt_us)
+        e_k = 0.5 * masses[-1] * v_peak**2 / ke_in
+    return {"cpu_s": cpu, "wall_s": wall, "E_K": e_k}
+
+
+def speed_row(exe: Path | None, scene: Scene, *, steps: int, repeats: int) -> dict:
+    """ns/grain-step of ours and of the C++ program (minimum over repeats) and their ratio."""
+    grain_steps = steps * scene.chain.grains
+    ours = [time_kernel(scene, dt_us=DT_US, steps=steps) for _ in range(repeats)]
+    row = {"omega": scene.contact.restitution, "grains": scene.chain.grains, "dt_us": DT_US, "steps": steps,
+           "ours_ns": 1e9 * min(r["cpu_s"] for r in ours) / grain_steps,
+           "ours_wall_ns": 1e9 * min(r["wall_s"] for r in ours) / grain_steps, "ours_E_K": ours[0]["E_K"]}
+    if exe is not None:
+        seed = [run_seed_program(exe, scene, dt_us=DT_US, steps=steps) for _ in range(repeats)]
+        row |= {"cpp_ns": 1e9 * min(r["cpu_s"] for r in seed) / grain_steps,
+                "cpp_wall_ns": 1e9 * min(r["elapsed_s"] for r in seed) / grain_steps, "cpp_E_K": seed[0]["E_K"]}
+        row["ratio"] = row["cpp_ns"] / row["ours_ns"]
+        row["ratio_wall"] = row["cpp_wall_ns"] / row["ours_wall_ns"]
+        row["dE_K"] = abs(row["ours_E_K"] - row["cpp_E_K"]) if row["ours_E_K"] is not None else None
+    return row
+
+
+def scipy_row(scene: Scene, *, repeats: int) -> dict:
+    """DOP853 at the loosest rtol matching our auto-dt E_K error; wall-time ratio to the first peak."""
+    try:
+        from .odeint import solve_ivp_chain
+    except ImportError as exc:  # pragma: no cover - odeint.py is another module's
+        raise UnavailableError(f"discrete.odeint is not available ({exc})") from exc
+    reference = solve_ivp_chain(scene, method="DOP853", rtol=REFERENCE_RTOL)["E_K"]
+    solve(scene)  # compile
+    runs, walls = [], []
+    for _ in range(repeats):  # whole solve() (set-up, kernel, refinement), as scipy's wall_s
+        start = time.perf_counter()
+        runs.append(solve(scene))
+        walls.append(time.perf_counter() - start)
+    ours_err = abs(runs[0].E_K - reference)
+    ours_s = min(walls)
+    chosen = None
+    for rtol in RTOLS:  # loosest first
+        trial = solve_ivp_chain(scene, method="DOP853", rtol=rtol)
+        if abs(trial["E_K"] - reference) <= ours_err:
+            chosen = rtol
+            break
+    row = {"reference_E_K": reference, "ours_E_K": runs[0].E_K, "ours_error": ours_err,
+           "ours_dt_us": runs[0].dt_us, "ours_s": ours_s}
+    if chosen is None:
+        return row | {"rtol": None}
+    trials = [solve_ivp_chain(scene, method="DOP853", rtol=chosen) for _ in range(repeats)]
+    scipy_s = min(t["wall_s"] for t in trials)
+    return row | {"rtol": chosen, "scipy_E_K": trials[0]["E_K"], "scipy_error": abs(trials[0]["E_K"] - reference),
+                  "scipy_s": scipy_s, "nfev": trials[0]["nfev"], "ratio": scipy_s / ours_s}
+
+
+def run_bench(*, quick: bool = False) -> dict:
+    """Everything ``taperchain bench`` reports, as a dict."""
+    duration_us, repeats = (500.0, 2) if quick else (2000.0, 5)
+    steps = int(math.ceil(duration_us / DT_US))
+    try:
+        exe = compile_seed_program()
+    except (UnavailableError, subprocess.CalledProcessError) as exc:
+        log.warning("C++ baseline skipped: %s", exc)
+        exe = None
+    scene = load_scene(overrides=SCENE)
+    lossy = scene.replace(**{"contact.restitution": LOSSY_OMEGA})
+    rows = [speed_row(exe, s, steps=steps, repeats=repeats) for s in (scene, lossy)]
+    return {"speed": rows, "scipy": scipy_row(scene, repeats=repeats), "duration_us": duration_us}
+
+
+def format_report(result: dict) -> str:
+    lines = [f"single chain, one core: N = 20, q = 0, Ti6Al4V, 10 m/s, dt = {DT_US:g} µs, "
+             f"{result['duration_us']:g} µs (CPU time, min of repeats)",
+             f"{'ω':>5} {'ours ns/gs':>11} {'C++ ns/gs':>10} {'C++/ours':>9} {'E_K ours':>19} {'|ΔE_K| vs C++':>14}"]
+    for r in result["speed"]:
+        cpp = f"{r['cpp_ns']:10.3f} {r['ratio']:8.1f}×" if "cpp_ns" in r else f"{'n/a':>10} {'':>9}"
+        dek = f"{r['dE_K']:14.1e}" if r.get("dE_K") is not None else f"{'n/a':>14}"
+        lines.append(f"{r['omega']:5.2f} {r['ours_ns']:11.3f} {cpp} {r['ours_E_K']:19.15f} {dek}")
+    s = result["scipy"]
+    lines.append(f"scipy DOP853 at matched E_K accuracy (reference: DOP853 rtol={REFERENCE_RTOL:g}, "
+                 f"E_K = {s['reference_E_K']:.12f}):")
+    lines.append(f"  ours  auto dt = {s['ours_dt_us']:.4g} µs  |ΔE_K| = {s['ours_error']:.1e}  "
+                 f"{1e3 * s['ours_s']:8.3f} ms to the first peaks")
+    if s.get("rtol") is None:
+        lines.append("  scipy: no rtol down to 1e-11 reaches our accuracy")
+    else:
+        lines.append(f"  scipy rtol = {s['rtol']:.3g}  |ΔE_K| = {s['scipy_error']:.1e}  "
+                     f"{1e3 * s['scipy_s']:8.3f} ms ({s['nfev']} evaluations): {s['ratio']:.0f}× our time")
+    return "\n".join(lines)
+
+
+def main(args) -> int:
+    result = run_bench(quick=args.quick)
+    print(json.dumps(result) if args.json else format_report(result))
+    return 0

@@ -1,0 +1,87 @@
+"""The fast paths of kernel.py: branchless forces, the open-below floor, no subnormals."""
+import math
+
+import numpy as np
+import pytest
+
+from discrete import kernel as K
+from discrete.solver import solve
+from taperchain.scene import chain_of, load_scene
+
+
+def scene(*overrides):
+    return load_scene(overrides=list(overrides))
+
+
+def test_open_below_is_force_floor():
+    # δ_open^(n−1) = 1e-200 exactly up to rounding of the power (Hertz: 1e-133.3 mm)
+    for n in (2.0, 2.5, 3.0, 7.0, 20.0):
+        assert K.open_below(n) ** (n - 1.0) == pytest.approx(K.FORCE_LAW_FLOOR, rel=1e-12)
+    assert K.open_below(2.5) < 1e-130
+
+
+def test_precursor_has_no_subnormals():
+    # the floor keeps every number of the state normal (or exactly 0) while the precursor runs ahead
+    s = scene("chain.grains=20", "chain.taper=0")
+    chain = chain_of(s)
+    spec = K.KernelSpec(stop_at_peaks=False)
+    integrate, accelerations = K.build_kernel(spec)
+    n = chain.grains
+    u, v, acc = np.zeros(n), np.zeros(n), np.zeros(n)
+    v[0] = 0.01
+    k = 2.5 * chain.pair_strengths
+    k_head, k_tail = 2.5 * chain.wall_strength("head"), 2.5 * chain.wall_strength("tail")
+    inv_mass, previous, forces = 1.0 / chain.masses_mg, np.zeros(n + 1), np.zeros(n + 1)
+    events = np.zeros(K.EV_SIZE)
+    events[K.EV_THRESHOLD] = 1e300  # never a peak: keep going
+    rec = K.empty_records(spec, n, 1)
+    tiny = np.finfo(float).tiny
+    done = 0
+    for chunk in (5, 20, 100, 1000, 5000, 20000):
+        done = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, 1.0, 1e-3, chunk, chunk + 1,
+                         *rec, forces, events, done)
+        for x in (u, v, acc):
+            assert not np.any((x != 0.0) & (np.abs(x) < tiny))
+
+
+@pytest.mark.parametrize("overrides, seed_value, tol", [
+    # seed prefactor A of eq. 2.17 (E_K(N=20, q=0) ≈ 0.3554); decorated f=0.3, N=5, q=0.1: "about 10 %"
+    (["chain.grains=20", "chain.taper=0"], 0.3554, 1e-4),
+    (["chain.kind=decorated", "chain.interstitial=0.3", "chain.grains=5", "chain.taper=0.1"], 0.0953, 1e-4),
+])
+def test_seed_values(overrides, seed_value, tol):
+    assert solve(scene(*overrides)).E_K == pytest.approx(seed_value, abs=tol)
+
+
+def test_matches_cpp_transcription_value():
+    # benchmarks/seed_taperchain.cpp (the seed's Appendix A program, pow() per contact) at
+    # dt = 1e-3 µs gives E_K = 0.35547709224310164; same physics and dt: rounding only
+    r = solve(scene("chain.grains=20", "chain.taper=0", "run.timestep_us=0.001"))
+    assert r.E_K == pytest.approx(0.35547709224310164, abs=1e-12)
+
+
+def test_single_grain_between_walls_bounces_elastically():
+    # N = 1 (no pairs): the grain bounces between the walls; energy is conserved to the
+    # Verlet error (measured 1e-7 at the auto step) and it comes back with −v0 (to 1e-4)
+    r = solve(scene("chain.grains=1", "run.duration_us=200", "outputs.series=[\"velocities\",\"energy\"]"),
+              recording=True)
+    v = r.series["v_m_s"][:, 0]
+    assert v.min() == pytest.approx(-10.0, rel=1e-4)
+    assert abs(r.energy_error) < 1e-6
+
+
+def test_recorded_forces_layout():
+    # column N−1 is the head wall, N the tail wall, i < N−1 the pair (i, i+1); each force is
+    # n·a·δ^(n−1) of the recorded positions (to rounding, 1e-9 of the largest force)
+    s = scene("chain.grains=6", "chain.taper=0.05", "run.duration_us=200",
+              "outputs.series=[\"positions\",\"contact_forces\"]")
+    r = solve(s, recording=True)
+    chain = r.chain
+    u = r.series["z_mm"] - chain.centres_mm[None, :]
+    d = np.concatenate((u[:, :-1] - u[:, 1:], -u[:, :1], u[:, -1:]), axis=1)
+    a = np.concatenate((chain.pair_strengths, [chain.wall_strength("head"), chain.wall_strength("tail")]))
+    expected = 2.5 * a[None, :] * np.where(d > 0, d, 0.0) ** 1.5
+    f = r.series["force_kN"]
+    assert f.max() > 0.1
+    assert np.max(np.abs(f - expected)) < 1e-9 * f.max()
+    assert not math.isnan(f.sum())
