@@ -5,6 +5,9 @@ For a few representative scenes and every integrator worth having —
 - ``verlet``  velocity Verlet (seed §1.3.5), knob ``run.contact_time_fraction``
   (dt = fraction × shortest contact time, timestep.py);
 - ``yoshida4`` its 4th-order symplectic composition (lossless only), same knob;
+- ``verlet-seed`` (lossy scenes) Verlet with the seed's unloading switch
+  (``contact.unloading_switch = "seed"``: first order) instead of the
+  default located switch (second order, restitution.py);
 - ``DOP853``, ``RK45`` adaptive Runge–Kutta with event location (odeint.py),
   knob ``rtol`` —
 
@@ -21,7 +24,8 @@ is shared, ratios measured in one run are what counts).
 The reference of a lossless scene is yoshida4 at fraction 1e-5, cross-checked
 against DOP853 at rtol 1e-13; of a lossy scene DOP853 at 1e-13 cross-checked
 against RK45 at 1e-12 (the continuous-time restitution of odeint.py; the
-kernel's history rule converges to it at first order in dt). The two
+kernel's located switch converges to it at second order in dt, the seed's
+rule at first order). The two
 references' disagreement is the floor below which no error is resolved.
 
 Observed orders are slopes of log(error) against log(dt) (fixed-step
@@ -44,9 +48,9 @@ from .solver import solve
 
 log = logging.getLogger(__name__)
 
-FIXED_STEP = ("verlet", "yoshida4")
+FIXED_STEP = ("verlet", "yoshida4", "verlet-seed")
 ADAPTIVE = ("DOP853", "RK45")
-METHODS = FIXED_STEP + ADAPTIVE
+METHODS = ("verlet", "yoshida4") + ADAPTIVE
 #: Accuracy levels of the verdict.
 LEVELS = tuple(10.0 ** -k for k in range(3, 11))
 #: Errors are fitted for orders only where they exceed the reference floor by this factor.
@@ -70,7 +74,7 @@ class AccuracyScene:
 SCENES = (
     AccuracyScene("default", ()),
     AccuracyScene("N20_q0", ("chain.grains=20", "chain.taper=0")),
-    AccuracyScene("lossy", ("contact.restitution=0.05", 'chain.material="SiC"'), ("verlet",) + ADAPTIVE),
+    AccuracyScene("lossy", ("contact.restitution=0.05", 'chain.material="SiC"'), ("verlet", "verlet-seed") + ADAPTIVE),
     AccuracyScene("decorated", ('chain.kind="decorated"', "chain.grains=5", "chain.interstitial=0.3",
                                 "chain.taper=0.1")),
 )
@@ -78,12 +82,14 @@ SCENES = (
 LADDERS = {
     "verlet": (1 / 20, 1 / 50, 1 / 100, 1 / 200, 1 / 500, 1 / 1000, 1 / 1500, 1 / 3000, 1 / 10000, 1 / 30000, 1e-5),
     "yoshida4": (1 / 20, 1 / 50, 1 / 100, 1 / 200, 1 / 500, 1 / 1000, 1 / 3000, 1 / 10000),
+    "verlet-seed": (1 / 50, 1 / 200, 1 / 1000, 1 / 3000, 1 / 10000, 1 / 30000),
     "DOP853": tuple(10.0 ** -k for k in range(3, 14)),
     "RK45": tuple(10.0 ** -k for k in range(3, 13)),
 }
 QUICK_LADDERS = {
     "verlet": (1 / 50, 1 / 200, 1 / 1000, 1 / 5000),
     "yoshida4": (1 / 50, 1 / 200, 1 / 1000),
+    "verlet-seed": (1 / 50, 1 / 1000),
     "DOP853": (1e-4, 1e-7, 1e-10),
     "RK45": (1e-4, 1e-7, 1e-10),
 }
@@ -93,9 +99,12 @@ REFERENCE_FRACTION, QUICK_REFERENCE_FRACTION = 1e-5, 1e-4
 def _one_run(scene: Scene, method: str, knob: float) -> dict:
     start = time.perf_counter()
     if method in FIXED_STEP:
-        result = solve(scene.replace(**{"run.integrator": method, "run.contact_time_fraction": knob}))
+        switch = "seed" if method == "verlet-seed" else "located"
+        integrator = "yoshida4" if method == "yoshida4" else "verlet"
+        result = solve(scene.replace(**{"run.integrator": integrator, "run.contact_time_fraction": knob,
+                                        "contact.unloading_switch": switch}))
         wall = time.perf_counter() - start
-        stages = 1 if method == "verlet" else 3
+        stages = 3 if method == "yoshida4" else 1
         return {"E_K": result.E_K, "F_out_kN": result.F_out_kN, "energy_error": result.energy_error,
                 "dt_us": result.dt_us, "nfev": result.steps * stages, "kernel_s": result.kernel_s,
                 "wall_s": wall}
@@ -146,7 +155,7 @@ def warm_up(scene: Scene, methods) -> None:
     """Compile the numba kernels a scene's methods use (so no timing includes compilation)."""
     for method in methods:
         if method in FIXED_STEP:
-            solve(scene.replace(**{"run.integrator": method, "run.contact_time_fraction": 1 / 20}))
+            _one_run(scene, method, 1 / 20)
 
 
 def measure_scene(case: AccuracyScene, *, quick: bool = False) -> tuple[list[dict], dict]:
@@ -273,7 +282,7 @@ def plot_error_vs_wall(rows: list[dict], path) -> None:
     metrics = (("E_K_error", "|ΔE_K|"), ("F_out_rel_error", "|ΔF_out|/F_out"), ("energy_error_abs", "|energy error|"))
     fig, axes = plt.subplots(len(metrics), len(scenes), figsize=(4 * len(scenes), 3.2 * len(metrics)),
                              squeeze=False, sharex="col")
-    markers = {"verlet": "o", "yoshida4": "s", "DOP853": "^", "RK45": "v"}
+    markers = {"verlet": "o", "verlet-seed": "x", "yoshida4": "s", "DOP853": "^", "RK45": "v"}
     for j, scene in enumerate(scenes):
         for i, (metric, label) in enumerate(metrics):
             ax = axes[i, j]

@@ -33,6 +33,8 @@ import numpy as np
 from taperchain.errors import UnavailableError
 from taperchain.scene import Scene, chain_of, load_scene
 
+from .restitution import new_history
+
 from . import kernel as K
 from .observables import PEAK_THRESHOLD, hermite_extremum
 from .solver import kernel_spec, solve
@@ -89,7 +91,7 @@ def time_kernel(scene: Scene, *, dt_us: float, steps: int) -> dict:
     v[0] = v0
     k = n_exp * chain.pair_strengths
     k_head, k_tail = n_exp * chain.wall_strength("head"), n_exp * chain.wall_strength("tail")
-    previous, forces = np.zeros(n + 1), np.zeros(n + 1)
+    previous, forces = new_history(n + 1), np.zeros(n + 1)
     keep = 1.0 - scene.contact.restitution
     ke_in = 0.5 * masses[0] * v0**2
     events = np.zeros(K.EV_SIZE)
@@ -167,7 +169,8 @@ def run_bench(*, quick: bool = False) -> dict:
         log.warning("C++ baseline skipped: %s", exc)
         exe = None
     scene = load_scene(overrides=SCENE)
-    lossy = scene.replace(**{"contact.restitution": LOSSY_OMEGA})
+    # the seed's unloading switch, so that both programs integrate the same scheme
+    lossy = scene.replace(**{"contact.restitution": LOSSY_OMEGA, "contact.unloading_switch": "seed"})
     rows = [speed_row(exe, s, steps=steps, repeats=repeats) for s in (scene, lossy)]
     return {"speed": rows, "scipy": scipy_row(scene, repeats=repeats), "duration_us": duration_us}
 

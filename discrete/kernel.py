@@ -52,7 +52,7 @@ import numba
 import numpy as np
 
 from .contact import power_law
-from .restitution import unloading_factor
+from .restitution import located_unloading_factor, unloading_factor
 
 # Layout of the ``events`` array shared with observables.py.
 EV_THRESHOLD, EV_KE_FOUND, EV_KE_STEP, EV_F_FOUND, EV_F_STEP = 0, 1, 2, 3, 4
@@ -73,6 +73,7 @@ class KernelSpec:
 
     exponent: float = 2.5
     lossy: bool = False          # ω > 0: unloading branch
+    switch: str = "located"      # unloading switch: "located" (2nd order) or "seed" (App. A)
     head_wall: bool = True
     tail_wall: bool = True
     record: int = 0              # 0 nothing, 1 head velocity, 2 all grains (u, v)
@@ -96,6 +97,7 @@ def build_kernel(spec: KernelSpec):
     lossy, head_wall, tail_wall = spec.lossy, spec.head_wall, spec.tail_wall
     record, want_forces, want_energy = spec.record, spec.record_forces, spec.record_energy
     stop = spec.stop_at_peaks
+    located = spec.switch == "located"
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def contact_forces(u, k, k_head, k_tail, previous, keep, g):
@@ -113,8 +115,11 @@ def build_kernel(spec: KernelSpec):
             if want_energy:
                 pe += f * d / n_exp
             if lossy:
-                f *= unloading_factor(d, previous[i], keep)
-                previous[i] = d
+                if located:
+                    f *= located_unloading_factor(d, previous, i, keep)
+                else:
+                    f *= unloading_factor(d, previous[0, i], keep)
+                    previous[0, i] = d
             g[i + 1] = f
         f = 0.0
         if head_wall:
@@ -124,8 +129,11 @@ def build_kernel(spec: KernelSpec):
             if want_energy:
                 pe += f * d / n_exp
             if lossy:
-                f *= unloading_factor(d, previous[n - 1], keep)
-                previous[n - 1] = d
+                if located:
+                    f *= located_unloading_factor(d, previous, n - 1, keep)
+                else:
+                    f *= unloading_factor(d, previous[0, n - 1], keep)
+                    previous[0, n - 1] = d
         g[0] = f
         f = 0.0
         if tail_wall:
@@ -135,8 +143,11 @@ def build_kernel(spec: KernelSpec):
             if want_energy:
                 pe += f * d / n_exp
             if lossy:
-                f *= unloading_factor(d, previous[n], keep)
-                previous[n] = d
+                if located:
+                    f *= located_unloading_factor(d, previous, n, keep)
+                else:
+                    f *= unloading_factor(d, previous[0, n], keep)
+                    previous[0, n] = d
         g[n] = f
         return pe
 

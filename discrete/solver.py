@@ -26,6 +26,7 @@ from taperchain.scene import Scene, chain_of
 from . import kernel as K
 from .chain import Chain
 from .observables import PEAK_THRESHOLD, hermite_extremum
+from .restitution import new_history
 from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
 
 log = logging.getLogger(__name__)
@@ -98,6 +99,7 @@ def kernel_spec(scene: Scene, *, recording: bool) -> K.KernelSpec:
     return K.KernelSpec(
         exponent=scene.contact.exponent,
         lossy=scene.contact.restitution > 0.0,
+        switch=scene.contact.unloading_switch,
         head_wall=scene.walls.head != "none",
         tail_wall=scene.walls.tail != "none",
         record=(2 if wants_grains else 1) if recording else 0,
@@ -164,7 +166,7 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
     k = n_exp * chain.pair_strengths
     k_head = n_exp * chain.wall_strength("head")
     k_tail = n_exp * chain.wall_strength("tail")
-    previous = np.zeros(grains + 1)
+    previous = new_history(grains + 1)
     keep = 1.0 - scene.contact.restitution
     forces = np.zeros(grains + 1)
     ke_in = 0.5 * masses[0] * v0**2

@@ -78,6 +78,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "contact": {
         "exponent": Key("float", 2.5, "n of the overlap potential a·δⁿ (2.5 = Hertz)", _range(1.0, 20.0, lo_open=True)),
         "restitution": Key("float", 0.0, "Walton–Braun ω: unloading force is (1 − ω)·loading", _range(0.0, 1.0, hi_open=True)),
+        "unloading_switch": Key("str", "located", "where the ω jump happens: located (turn of δ found between steps, 2nd order) or seed (first step after the turn, Appendix A, 1st order)", choices=("located", "seed")),
     },
     "run": {
         "duration_us": Key("float|auto", "auto", "simulated time; auto = until the first-peak observables are known", _range(0.0, 1.0e9, lo_open=True)),
@@ -96,6 +97,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "dim": Key("int", 2, "2 = axisymmetric (r, z), 3 = full 3-D", choices=(2, 3)),
         "h_contact_mm": Key("float|auto", "auto", "element size at the contact poles", _range(0.0, None, lo_open=True)),
         "h_bulk_mm": Key("float|auto", "auto", "element size in the sphere bulk", _range(0.0, None, lo_open=True)),
+        "symmetry": Key("str", "full", "3-D only: full spheres, or a half (y ≥ 0) or quarter (x, y ≥ 0) with symmetry planes", choices=("full", "half", "quarter")),
+        "wall_size_mm": Key("float|auto", "auto", "elastic wall block depth and half-width; auto = diameter of the grain it touches", _range(0.0, None, lo_open=True)),
+        "patch_factor": Key("float", 3.0, "radius of the tagged contact patches / expected Hertz contact radius", _range(1.0, 100.0)),
+        "grading": Key("float", 0.3, "growth of the element size with distance from a contact pole, dh/dd (mm per mm)", _range(0.0, 1.0, lo_open=True)),
+        "max_elements": Key("int", 5000000, "refuse to mesh when the estimated element count is larger", _range(1, None)),
     },
     "fem": {
         "degree": Key("int", 1, "Lagrange degree of the displacement", choices=(1, 2)),

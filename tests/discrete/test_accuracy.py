@@ -32,22 +32,29 @@ def test_ode_and_verlet_agree_lossless():
 
 
 def test_ode_and_verlet_agree_lossy():
-    # the kernel's previous-overlap rule lags the continuous unloading switch by up to
-    # one step, so lossy Verlet converges to the ODE at first order: |ΔE_K| = 3.7e-5 at
-    # the automatic step, 4.6e-7 at fraction 1e-5, ≈ 5e-8 at 1e-6 (used here)
+    # with the located unloading switch (restitution.py) lossy Verlet is second order:
+    # at the automatic step |ΔE_K| against the event-located ODE is a few 1e-9 … 1e-8
     scene = load_scene(overrides=LOSSY)
     ode = solve_ivp_chain(scene, rtol=1e-12)["E_K"]
-    fine = solve(scene.replace(**{"run.contact_time_fraction": 1e-6})).E_K
-    assert ode == pytest.approx(fine, abs=1e-7)
+    assert ode == pytest.approx(solve(scene).E_K, abs=1e-7)
 
 
-def test_lossy_verlet_is_first_order():
-    # the same lag seen as an order: slope of |ΔE_K| against dt, measured 0.91 on 1/1000 … 1/30000
+def test_lossy_verlet_order_seed_switch_first_located_second():
+    # the seed's previous-overlap rule places the ω jump up to one step late: first order
+    # (measured slope 0.91 on 1/1000 … 1/30000); the located switch restores second
+    # order (measured 2.14 on the same fractions)
     scene = load_scene(overrides=LOSSY)
     ref = solve_ivp_chain(scene, rtol=1e-12)["E_K"]
     fractions = np.array([1 / 1000, 1 / 3000, 1 / 10000, 1 / 30000])
-    err = [abs(solve(scene.replace(**{"run.contact_time_fraction": f})).E_K - ref) for f in fractions]
-    assert 0.7 < fitted_order(fractions, err, floor=1e-11) < 1.3
+
+    def order(switch):
+        err = [abs(solve(scene.replace(**{"run.contact_time_fraction": f,
+                                          "contact.unloading_switch": switch})).E_K - ref)
+               for f in fractions]
+        return fitted_order(fractions, err, floor=1e-11)
+
+    assert 0.7 < order("seed") < 1.3
+    assert 1.8 < order("located") < 2.5
 
 
 def test_rk_events_beat_no_events_lossy():
@@ -72,18 +79,12 @@ def test_ode_energy_conserved():
     [],
     ["chain.grains=20", "chain.taper=0"],
     ['chain.kind="decorated"', "chain.grains=11", "chain.interstitial=0.1"],
-], ids=["default", "N20_q0", "decorated_f0.1"])
+    ["chain.grains=20", "chain.taper=0.1", "contact.restitution=0.1", 'chain.material="SiC"'],
+], ids=["default", "N20_q0", "decorated_f0.1", "N20_q0.1_w0.1"])
 def test_auto_timestep_within_1e6(overrides):
-    # the automatic step (fraction 1/1500) against dt = 1e-5 µs; measured 4.8e-8, 7.9e-8, 1.5e-11
+    # the automatic step (fraction 1/1500) against dt = 1e-5 µs; measured 4.8e-8, 7.9e-8,
+    # 1.5e-11 and, for the strongly tapered lossy chain with the located switch, ~4e-9
+    # (the seed's switch misses there by 5.1e-6 and would need a fraction of ~1/10000)
     scene = load_scene(overrides=overrides)
     fine = solve(scene.replace(**{"run.timestep_us": 1e-5})).E_K
     assert solve(scene).E_K == pytest.approx(fine, abs=1e-6)
-
-
-def test_auto_timestep_lossy_tapered_needs_smaller_fraction():
-    # N = 20, q = 0.1, ω = 0.1: the default fraction 1/1500 misses by 5.1e-6 (first-order
-    # restitution switch, see above); 1/8000 gives 9.2e-7 and 1/10000 7.3e-7 (used here)
-    scene = load_scene(overrides=["chain.grains=20", "chain.taper=0.1", "contact.restitution=0.1"])
-    fine = solve(scene.replace(**{"run.timestep_us": 1e-5})).E_K
-    coarse = solve(scene.replace(**{"run.contact_time_fraction": 1 / 10000})).E_K
-    assert coarse == pytest.approx(fine, abs=1e-6)

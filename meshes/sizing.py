@@ -1,0 +1,259 @@
+"""Element sizes: where the mesh is fine, how fine, and checks that it can be built.
+
+Every contact (head end, each neighbour pair, tail end) gets an expected Hertz
+contact radius at the impact speed v (PHYSICS.md, "Useful closed forms")::
+
+    δ_max = (15 m* v² / (16 E* √R*))^{2/5},   a = √(R* δ_max),   E* = 3/(4D)
+
+with m*, R* the reduced mass and radius of the pair (a grain on a wall:
+m* = m, R* = R; a rigid wall halves the compliance, E* → 2E*). Around each
+contact pole the element size is h_contact (auto: a / ELEMENTS_PER_CONTACT_RADIUS)
+out to the distance max(a, 2 h_contact), then grows linearly by ``mesh.grading`` per mm up to the
+bulk size of the body (auto: R / BULK_DIVISIONS[dim]); gmsh Distance +
+Threshold fields (StopAtDistMax) do this, a Constant field per body sets its
+bulk size, and the background mesh field is their minimum.
+
+Using v for every contact is deliberate: in a tapered chain the pulse speeds
+up towards the small end (hard-sphere estimate v_{i+1} = 2m_i/(m_i + m_{i+1})·v_i,
+seed §2.2), but a ∝ v^{2/5} grows slowly, so h = a/10 at v still gives ≥ 10
+elements across the real contact; the tagged patch, ``mesh.patch_factor``·a
+(default 3), covers contacts up to 3^{5/2} ≈ 15.6 times the impact speed.
+
+Units: mm, mg, µs, kN (E* in GPa = kN/mm²).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from taperchain.errors import SceneError
+
+#: Auto h_contact = a / this (about 10 elements across the contact radius, FEM_NOTES.md).
+ELEMENTS_PER_CONTACT_RADIUS = 10.0
+#: Auto h_bulk = R / this, per dimension (2-D is cheap: resolve the volume to ~1e-3).
+BULK_DIVISIONS = {2: 16.0, 3: 6.0}
+#: In 3-D gmsh's unstructured surface meshes put pole edges up to ~1.2 × the target
+#: (measured: MeshAdapt, spheres of 1-5 mm): the field asks for h / this so they stay ≤ h.
+POLE_SIZE_MARGIN = {2: 1.0, 3: 1.25}
+#: A patch never reaches further from its pole than this fraction of the smaller radius.
+PATCH_MAX_FRACTION = 0.9
+#: Smallest radius ratio OpenCASCADE (tolerance 1e-7 mm) handles comfortably.
+MIN_RADIUS_RATIO = 1e-3
+#: Cells per unit area (2-D) / volume (3-D) of a mesh of size h: triangles (√3/4 h²)⁻¹;
+#: gmsh's tetrahedra come ~0.55 per regular tetrahedron of volume h³/(6√2) (measured).
+CELL_DENSITY = {2: 4.0 / math.sqrt(3.0), 3: 0.55 * 6.0 * math.sqrt(2.0)}
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One contact of the chain.
+
+    left, right : grain indices on its head and tail side (−1 = head wall, N = tail wall).
+    kind : "pair", or the wall kind at a chain end ("elastic", "rigid", "none").
+    z_mm : axial position of the touching poles.
+    radius_mm : expected Hertz contact radius a at the impact speed.
+    h_mm : element size at the poles.
+    patch_mm : radius (distance from the axis) of the tagged contact patches.
+    refined : False at a free end (no wall): no refinement there.
+    """
+
+    left: int
+    right: int
+    kind: str
+    z_mm: float
+    radius_mm: float
+    h_mm: float
+    patch_mm: float
+    refined: bool
+
+    @property
+    def dist_min_mm(self) -> float:
+        """Distance from the pole out to which the size is h: a, and at least two elements."""
+        return max(self.radius_mm, 2.0 * self.h_mm)
+
+    def dist_max_mm(self, h_far_mm: float, grading: float) -> float:
+        """Distance from the pole at which the size reaches h_far (h out to dist_min, then slope grading)."""
+        return self.dist_min_mm + max(h_far_mm - self.h_mm, 0.0) / grading
+
+
+@dataclass(frozen=True)
+class MeshPlan:
+    """Everything the builders and size fields need, validated.
+
+    contacts : N + 1 contacts, head end first.
+    h_bulk_mm : (N,) bulk element size of each grain (a wall block takes its grain's).
+    wall_size_mm : (head, tail) block depth and half-width, 0 where there is no elastic block.
+    """
+
+    dim: int
+    symmetry: str
+    contacts: tuple
+    h_bulk_mm: np.ndarray
+    wall_size_mm: tuple
+    grading: float
+    estimated_cells: int
+
+    @property
+    def model_fraction(self) -> float:
+        """Fraction of each full sphere that is meshed (3-D symmetry; 1 in 2-D)."""
+        return {"full": 1.0, "half": 0.5, "quarter": 0.25}.get(self.symmetry, 1.0)
+
+
+def hertz_contact_radius_mm(*, reduced_mass_mg: float, reduced_radius_mm: float,
+                            contact_modulus_GPa: float, speed_mm_us: float) -> float:
+    """a = √(R* δ_max), δ_max = (15 m* v² / (16 E* √R*))^{2/5} (PHYSICS.md)."""
+    delta = (15.0 * reduced_mass_mg * speed_mm_us**2
+             / (16.0 * contact_modulus_GPa * math.sqrt(reduced_radius_mm))) ** 0.4
+    return math.sqrt(reduced_radius_mm * delta)
+
+
+def plan_mesh(scene, chain) -> MeshPlan:
+    """The sizes, patches and walls of ``scene``'s mesh; raises SceneError for what cannot be meshed."""
+    m = scene.mesh
+    dim = m.dim
+    if dim == 2 and "mesh.symmetry" in scene.explicit and m.symmetry != "full":
+        raise SceneError("mesh.symmetry", f"only for mesh.dim = 3 (the 2-D model is axisymmetric); got {m.symmetry!r}")
+    radii = chain.radii_mm
+    _check_representable(scene, chain)
+    r_min = float(radii.min())
+    if m.h_contact_mm != "auto" and m.h_contact_mm > r_min:
+        raise SceneError("mesh.h_contact_mm", f"must be in (0, {r_min:.6g}] mm, the smallest grain radius (got {m.h_contact_mm:g})")
+    if m.h_bulk_mm != "auto":
+        if m.h_bulk_mm > r_min:
+            raise SceneError("mesh.h_bulk_mm", f"must be in (0, {r_min:.6g}] mm, the smallest grain radius (got {m.h_bulk_mm:g}); "
+                             '"auto" scales it with each grain')
+        if m.h_contact_mm != "auto" and m.h_bulk_mm < m.h_contact_mm:
+            raise SceneError("mesh.h_bulk_mm", f"must be ≥ mesh.h_contact_mm = {m.h_contact_mm:g} (got {m.h_bulk_mm:g})")
+        h_bulk = np.full(chain.grains, float(m.h_bulk_mm))
+    else:
+        h_bulk = radii / BULK_DIVISIONS[dim]
+    contacts = tuple(_contacts(scene, chain, h_bulk))
+    walls = tuple(_wall_size(scene, chain, contacts[k], radii[i], end)
+                  for k, i, end in ((0, 0, "head"), (-1, -1, "tail")))
+    symmetry = m.symmetry if dim == 3 else "axisymmetric"
+    plan = MeshPlan(dim, symmetry, contacts, h_bulk, walls, m.grading, 0)
+    cells = estimate_cells(plan, chain)
+    if cells > m.max_elements:
+        raise SceneError("mesh.max_elements", f"the mesh would have about {cells:.3g} cells (> {m.max_elements}); "
+                         "coarsen mesh.h_contact_mm / mesh.h_bulk_mm, use mesh.symmetry, or raise mesh.max_elements")
+    return MeshPlan(dim, symmetry, contacts, h_bulk, walls, m.grading, cells)
+
+
+def _check_representable(scene, chain) -> None:
+    """Touching, non-overlapping spheres whose sizes OpenCASCADE can hold together."""
+    radii = chain.radii_mm
+    key = {"custom": "chain.radii_mm", "decorated": "chain.interstitial"}.get(scene.chain.kind, "chain.taper")
+    if radii.min() < MIN_RADIUS_RATIO * radii.max():
+        raise SceneError(key, f"radii from {radii.min():.3g} to {radii.max():.3g} mm: the mesher needs "
+                         f"smallest/largest ≥ {MIN_RADIUS_RATIO:g}")
+    gaps = np.diff(chain.centres_mm) - (radii[:-1] + radii[1:])
+    if np.any(gaps < -1e-9 * radii.max()):
+        i = int(np.argmin(gaps))
+        raise SceneError(key, f"grains {i} and {i + 1} would overlap by {-gaps[i]:.3g} mm; "
+                         "the mesher needs spheres that touch without overlap")
+
+
+def _contacts(scene, chain, h_bulk):
+    """N + 1 contacts, head end first (see :class:`Contact`)."""
+    radii, masses, z = chain.radii_mm, chain.masses_mg, chain.centres_mm
+    e_star = chain.material.contact_modulus_GPa
+    speed = scene.impact.velocity_m_s / 1000.0
+    factor = scene.mesh.patch_factor
+    h_fixed = scene.mesh.h_contact_mm
+    n = chain.grains
+    ends = {-1: chain.head_wall, n: chain.tail_wall}
+    for left in range(-1, n):
+        right = left + 1
+        grains = [i for i in (left, right) if 0 <= i < n]
+        if len(grains) == 2:
+            i, j = grains
+            kind, m_red = "pair", masses[i] * masses[j] / (masses[i] + masses[j])
+            r_red, modulus, z_pole = radii[i] * radii[j] / (radii[i] + radii[j]), e_star, z[i] + radii[i]
+        else:
+            (i,) = grains
+            kind, m_red, r_red = ends[left if left < 0 else right], masses[i], radii[i]
+            modulus = 2.0 * e_star if kind == "rigid" else e_star
+            z_pole = z[i] - radii[i] if left < 0 else z[i] + radii[i]
+        a = hertz_contact_radius_mm(reduced_mass_mg=m_red, reduced_radius_mm=r_red,
+                                    contact_modulus_GPa=modulus, speed_mm_us=speed)
+        h = a / ELEMENTS_PER_CONTACT_RADIUS if h_fixed == "auto" else float(h_fixed)
+        h = min(h, *(h_bulk[g] for g in grains))
+        patch = min(factor * a, PATCH_MAX_FRACTION * min(radii[g] for g in grains))
+        yield Contact(left, right, kind, float(z_pole), a, float(h), float(patch), kind != "none")
+
+
+def _wall_size(scene, chain, contact: Contact, radius: float, end: str) -> float:
+    """Depth and half-width of an elastic wall block (0 for rigid and none)."""
+    if contact.kind != "elastic":
+        return 0.0
+    size = 2.0 * radius if scene.mesh.wall_size_mm == "auto" else float(scene.mesh.wall_size_mm)
+    if size <= 1.5 * contact.patch_mm:
+        raise SceneError("mesh.wall_size_mm", f"the {end} wall block must be wider than 1.5 × its contact patch, "
+                         f"{1.5 * contact.patch_mm:.4g} mm (got {size:g})")
+    return size
+
+
+def estimate_cells(plan: MeshPlan, chain) -> int:
+    """Rough cell count: bulk of every body plus the graded region around each refined pole."""
+    dim, density = plan.dim, CELL_DENSITY[plan.dim]
+    radii = chain.radii_mm
+    if dim == 2:
+        bodies = 0.5 * math.pi * radii**2 / plan.h_bulk_mm**2
+        walls = [s**2 / plan.h_bulk_mm[i] ** 2 for s, i in zip(plan.wall_size_mm, (0, -1))]
+    else:
+        bodies = 4.0 / 3.0 * math.pi * radii**3 / plan.h_bulk_mm**3
+        walls = [math.pi * s**3 / plan.h_bulk_mm[i] ** 3 for s, i in zip(plan.wall_size_mm, (0, -1))]
+    total = float(bodies.sum() + sum(walls))
+    for c in plan.contacts:
+        if not c.refined:
+            continue
+        h_far = max(plan.h_bulk_mm[g] for g in (c.left, c.right) if 0 <= g < chain.grains)
+        d = np.linspace(0.0, c.dist_max_mm(h_far, plan.grading), 400)
+        h_pole = c.h_mm / POLE_SIZE_MARGIN[dim]
+        h = np.minimum(h_pole + plan.grading * np.maximum(d - c.dist_min_mm, 0.0), h_far)
+        shell = math.pi * d if dim == 2 else 4.0 * math.pi * d**2
+        total += float(np.sum(shell * (h**-dim - h_far**-dim)) * (d[1] - d[0]))
+    return int(density * total * plan.model_fraction)
+
+
+def apply_size_fields(model, chain_mesh, plan: MeshPlan) -> int:
+    """Set the background mesh size of ``model``: min over the pole thresholds and body constants.
+
+    Returns the tag of the background (Min) field. Mesh-size sources other than
+    the fields (points, curvature, boundary extension) are switched off by
+    :func:`meshes.session.gmsh_session`.
+    """
+    fields = model.mesh.field
+    members = []
+    body_dim = chain_mesh.dim
+    list_name = "SurfacesList" if body_dim == 2 else "VolumesList"
+    bodies = [(tag, plan.h_bulk_mm[i]) for i, tag in enumerate(chain_mesh.sphere_bodies)]
+    bodies += [(tag, plan.h_bulk_mm[0 if end == "head" else -1]) for end, tag in chain_mesh.wall_bodies.items()]
+    for tag, h in bodies:
+        f = fields.add("Constant")
+        fields.setNumbers(f, list_name, [tag])
+        fields.setNumber(f, "VIn", float(h))
+        fields.setNumber(f, "VOut", 1e22)
+        fields.setNumber(f, "IncludeBoundary", 1)
+        members.append(f)
+    n = len(chain_mesh.sphere_bodies)
+    for c, points in zip(plan.contacts, chain_mesh.contact_points):
+        if not c.refined:
+            continue
+        h_far = max(plan.h_bulk_mm[g] for g in (c.left, c.right) if 0 <= g < n)
+        distance = fields.add("Distance")
+        fields.setNumbers(distance, "PointsList", list(points))
+        f = fields.add("Threshold")
+        fields.setNumber(f, "InField", distance)
+        fields.setNumber(f, "SizeMin", c.h_mm / POLE_SIZE_MARGIN[plan.dim])
+        fields.setNumber(f, "SizeMax", float(h_far))
+        fields.setNumber(f, "DistMin", c.dist_min_mm)
+        fields.setNumber(f, "DistMax", c.dist_max_mm(h_far, plan.grading))
+        fields.setNumber(f, "StopAtDistMax", 1)
+        members.append(f)
+    background = fields.add("Min")
+    fields.setNumbers(background, "FieldsList", members)
+    fields.setAsBackgroundMesh(background)
+    return background

@@ -1,0 +1,92 @@
+"""Exported files: meshio reads back the counts and tags gmsh made; same scene, same bytes."""
+import json
+
+import matplotlib.image
+import meshio
+import numpy as np
+import pytest
+from mesh_helpers import COARSE_2D, COARSE_3D
+
+from meshes.command import build
+from meshes.export import CELL_TYPES, to_dolfinx
+from meshes.sizing import plan_mesh
+from taperchain.cli import main as cli_main
+from taperchain.errors import UnavailableError
+from taperchain.scene import chain_of, load_scene
+
+
+def _write(tmp_path, *overrides, preview=False):
+    scene = load_scene(overrides=list(overrides))
+    chain = chain_of(scene)
+    return build(scene, chain, plan_mesh(scene, chain), out=tmp_path, preview=preview)
+
+
+def _counts_by_tag(tags_array):
+    values, counts = np.unique(tags_array, return_counts=True)
+    return dict(zip(values.tolist(), counts.tolist()))
+
+
+@pytest.mark.parametrize("overrides", [COARSE_2D, COARSE_3D + ("mesh.symmetry=quarter",)])
+def test_msh_and_xdmf_read_back_with_the_counts_and_tags_of_gmsh(tmp_path, overrides):
+    summary = _write(tmp_path, "chain.grains=3", *overrides)
+    description = json.loads((tmp_path / "mesh.json").read_text())
+    dim = description["gdim"]
+    cell_type, facet_type = CELL_TYPES[dim]
+    expected = {g["tag"]: description["stats"]["group_counts"][name] for name, g in description["groups"].items()
+                if g["dim"] == dim}
+    expected_facets = {g["tag"]: description["stats"]["group_counts"][name] for name, g in description["groups"].items()
+                       if g["dim"] == dim - 1}
+    msh = meshio.read(tmp_path / "mesh.msh", file_format="gmsh")
+    assert len(msh.points) == summary["nodes"]
+    assert _counts_by_tag(msh.get_cell_data("gmsh:physical", cell_type)) == expected
+    assert _counts_by_tag(msh.get_cell_data("gmsh:physical", facet_type)) == expected_facets
+    cells = meshio.read(tmp_path / "mesh.xdmf")
+    facets = meshio.read(tmp_path / "facets.xdmf")
+    assert cells.points.shape == (summary["nodes"], dim)  # 2-D: (r, z) only, as dolfinx wants gdim = 2
+    assert _counts_by_tag(cells.cell_data["cell_tags"][0]) == expected
+    assert _counts_by_tag(facets.cell_data["facet_tags"][0]) == expected_facets
+    assert np.array_equal(cells.cells_dict[cell_type], msh.cells_dict[cell_type])
+
+
+def test_gmshio_conversion_gives_the_same_counts_or_says_why_it_cannot(tmp_path):
+    # dolfinx ≥ 0.9 is not installable on Debian 12: there the path must report
+    # itself unavailable; with dolfinx (Debian 13) the counts must match gmsh's.
+    from meshes.build import generate
+    from meshes.session import gmsh_session
+    from meshes.stats import measure
+
+    scene = load_scene(overrides=["chain.grains=2", *COARSE_2D])
+    chain = chain_of(scene)
+    plan = plan_mesh(scene, chain)
+    with gmsh_session() as gmsh:
+        chain_mesh, _ = generate(gmsh, chain, plan)
+        stats = measure(gmsh.model, chain_mesh, plan, chain)
+        try:
+            mesh, cell_tags, facet_tags = to_dolfinx(gmsh.model, gdim=2)
+        except UnavailableError as exc:
+            assert "dolfinx" in str(exc)
+            return
+    assert mesh.topology.index_map(2).size_global == stats.cells
+    assert mesh.geometry.index_map().size_global == stats.nodes
+    assert _counts_by_tag(cell_tags.values) == {t: stats.group_counts[n] for n, (d, t) in chain_mesh.groups.items() if d == 2}
+
+
+def test_same_scene_gives_identical_files(tmp_path):
+    for name in ("a", "b"):
+        _write(tmp_path / name, "chain.grains=3", *COARSE_2D)
+    for name in ("mesh.msh", "mesh.json", "mesh.h5", "facets.h5", "mesh.xdmf"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+
+
+def test_cli_writes_everything_and_a_nonblank_preview(tmp_path, capsys):
+    out = tmp_path / "mesh"
+    assert cli_main(["mesh", "--set", "chain.grains=3", "--set", "mesh.h_contact_mm=0.1",
+                     "--set", "mesh.h_bulk_mm=0.8", "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["files"] == ["facets.h5", "facets.xdmf", "mesh.h5", "mesh.json", "mesh.msh", "mesh.xdmf", "preview.png"]
+    assert summary["mesh_s"] > 0
+    image = matplotlib.image.imread(out / "preview.png")[..., :3]
+    assert image.shape[1] > image.shape[0] > 100
+    assert np.mean(np.any(image < 0.9, axis=2)) > 0.05  # a mesh was drawn, not a blank window
+    assert len(np.unique(image.reshape(-1, 3).round(2), axis=0)) > 5  # several bodies coloured apart
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # staging folder gone
