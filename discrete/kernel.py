@@ -100,55 +100,43 @@ def build_kernel(spec: KernelSpec):
     located = spec.switch == "located"
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def one_contact(d, stiffness, previous, j, keep):
+        """(force, potential a·δⁿ) of contact ``j`` at overlap ``d``; updates its restitution history."""
+        d = d if d > floor else 0.0
+        f = stiffness * law(d)
+        pe = f * d / n_exp if want_energy else 0.0
+        if lossy:
+            if located:
+                f *= located_unloading_factor(d, previous, j, keep)
+            else:
+                f *= unloading_factor(d, previous[0, j], keep)
+                previous[0, j] = d
+        return f, pe
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def contact_forces(u, k, k_head, k_tail, previous, keep, g):
         """Contact forces in chain order into ``g`` (N+1,); returns the potential energy.
 
         g[0] is the head wall, g[i+1] the pair (i, i+1), g[N] the tail wall;
         0 when open. No branch in the pair loop, so it is vectorised.
+        Restitution history: pair i in column i, head wall N−1, tail wall N.
         """
         n = u.shape[0]
         pe = 0.0
         for i in range(n - 1):
-            d = u[i] - u[i + 1]
-            d = d if d > floor else 0.0
-            f = k[i] * law(d)
-            if want_energy:
-                pe += f * d / n_exp
-            if lossy:
-                if located:
-                    f *= located_unloading_factor(d, previous, i, keep)
-                else:
-                    f *= unloading_factor(d, previous[0, i], keep)
-                    previous[0, i] = d
+            f, e = one_contact(u[i] - u[i + 1], k[i], previous, i, keep)
+            pe += e
             g[i + 1] = f
-        f = 0.0
+        g[0] = 0.0
         if head_wall:
-            d = -u[0]
-            d = d if d > floor else 0.0
-            f = k_head * law(d)
-            if want_energy:
-                pe += f * d / n_exp
-            if lossy:
-                if located:
-                    f *= located_unloading_factor(d, previous, n - 1, keep)
-                else:
-                    f *= unloading_factor(d, previous[0, n - 1], keep)
-                    previous[0, n - 1] = d
-        g[0] = f
-        f = 0.0
+            f, e = one_contact(-u[0], k_head, previous, n - 1, keep)
+            pe += e
+            g[0] = f
+        g[n] = 0.0
         if tail_wall:
-            d = u[n - 1]
-            d = d if d > floor else 0.0
-            f = k_tail * law(d)
-            if want_energy:
-                pe += f * d / n_exp
-            if lossy:
-                if located:
-                    f *= located_unloading_factor(d, previous, n, keep)
-                else:
-                    f *= unloading_factor(d, previous[0, n], keep)
-                    previous[0, n] = d
-        g[n] = f
+            f, e = one_contact(u[n - 1], k_tail, previous, n, keep)
+            pe += e
+            g[n] = f
         return pe
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
