@@ -34,6 +34,8 @@ FIGURES: dict[str, tuple[str, str, str]] = {
     "2.3": ("ch2", "hard_sphere_reversed", "hard-sphere E_K(N, q), impulse at the small end"),
     "2.4": ("ch2", "tail_energy_n15", "KE(t) of the tail grain, N = 15, ω = 0.05"),
     "2.5": ("ch2", "tail_energy_n20", "KE(t) of the tail grain, N = 20, ω = 0.05"),
+    "2.6": ("ch2", "tail_grains", "u, v and KE of grains 11–15, N = 15, q = 0 and 0.1, ω = 0.05"),
+    "2.7": ("ch2", "head_tail_forces", "net force on the head and tail grains, N = 15, ω = 0.05"),
     "2.8": ("ch2", "energy_surfaces", "numerical E_K(N, q) for several ω"),
     "2.9": ("ch2", "force_surfaces", "numerical F_N(N, q) for several ω"),
     "2.10": ("ch2", "hard_sphere_difference", "hard sphere minus numerical E_K(N, q), ω = 0"),

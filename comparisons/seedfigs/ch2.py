@@ -1,9 +1,10 @@
 """Chapter 2 of the seed: the simple tapered chain (STC).
 
 Hard-sphere surfaces (Fig. 2.2, 2.3, 2.10), temporal behaviour (2.4, 2.5),
-E_K and F_N surfaces (2.8, 2.9), energy partition (2.11–2.14), velocity
-distributions (2.15, 2.16), the virial theorem (2.17–2.21), fluctuations
-(2.22–2.24), the |v|max relaxation (2.25) and the E_K(ω, q) model (2.26).
+the grains near the tail (2.6, 2.7), E_K and F_N surfaces (2.8, 2.9), energy
+partition (2.11–2.14), velocity distributions (2.15, 2.16), the virial
+theorem (2.17–2.21), fluctuations (2.22–2.24), the |v|max relaxation (2.25)
+and the E_K(ω, q) model (2.26).
 Grains are numbered from the head (1 = impacted end) in every figure; the
 seed numbers Fig. 2.15/2.16 from the tail.
 """
@@ -160,6 +161,178 @@ def tail_energy_n15(ctx) -> FigureResult:
 def tail_energy_n20(ctx) -> FigureResult:
     """Fig. 2.5: as Fig. 2.4 with N = 20."""
     return _tail_energy(ctx, 20)
+
+
+# ------------------------------------------------------------------ grains near the tail (Fig. 2.6, 2.7)
+
+#: The chains of Fig. 2.4 the seed takes apart in Fig. 2.6/2.7: N = 15, SiC, ω = 0.05.
+TAIL_CHAIN = {"grains": 15, "restitution": 0.05, "material": "SiC"}
+#: One series set for both figures: one compiled kernel serves every run.
+TAIL_SERIES = ("positions", "velocities", "kinetic_energy", "contact_forces", "energy")
+ONSET_M_S = 0.1        # a grain "responds" once |v| exceeds 1 % of the 10 m/s impact
+SEED_RADII_MM = (1.74, 1.57, 1.41, 1.27, 1.14)   # grains 11–15, q = 0.1 (Fig. 2.6 caption)
+
+
+def _tail_chain_run(ctx, q: float, duration_us: float):
+    """The N = 15 chain of Fig. 2.4 with taper ``q``, sampled every 0.02 µs (runs shared by Fig. 2.6 and 2.7)."""
+    scene = base_scene(**keys(taper=q, **TAIL_CHAIN))
+    return ctx.memo(("tail_chain", q, duration_us),
+                    lambda: record(scene, duration_us=duration_us, interval_us=0.02, series=TAIL_SERIES))
+
+
+def _first_passage(t_us: np.ndarray, v_m_s: np.ndarray) -> dict:
+    """Times (µs) of one grain's first passage of the pulse, from its velocity (+ = towards the tail).
+
+    onset: |v| first exceeds ONSET_M_S; peak: the first velocity maximum (the
+    first KE peak); reverse: v first turns ≤ 0 after the onset (the grain
+    rebounds); end: after the first velocity minimum below −10·ONSET_M_S
+    (the reflected pulse), |v| is back below ONSET_M_S (NaN if not in the run).
+    """
+    from scipy.signal import find_peaks
+
+    start = int(np.argmax(np.abs(v_m_s) > ONSET_M_S))
+    rev = start + int(np.argmax(v_m_s[start:] <= 0.0))
+    peak = start + int(np.argmax(v_m_s[start:rev]))
+    back = find_peaks(-v_m_s[rev:], height=10.0 * ONSET_M_S)[0]
+    quiet = np.flatnonzero(np.abs(v_m_s[rev + back[0]:]) < ONSET_M_S) if back.size else np.empty(0, int)
+    end = t_us[rev + back[0] + quiet[0]] if quiet.size else np.nan
+    return {"onset": t_us[start], "peak": t_us[peak], "reverse": t_us[rev], "end": end}
+
+
+def tail_grains(ctx) -> FigureResult:
+    """Fig. 2.6: displacement, velocity and KE of grains 11–15, N = 15, q = 0 (a–c) and 0.1 (d–f).
+
+    SiC, ω = 0.05 (the chains of Fig. 2.4). Displacements u = z − z₀ from the
+    initial centres z₀ (the seed's "absolute positions" are z₀ + u; z₀ is in
+    fig2_6_times.csv with the measured times).
+    Signs: + = towards the tail; the seed plots the opposite ("negative
+    velocities and displacement imply motion towards the end of the chain").
+    """
+    tapers, windows = (0.0, 0.1), ((30.0, 130.0), (15.0, 65.0))   # the seed's q = 0.1 panels run past reflection
+    grains = range(10, 15)
+    fig, ax = new_figure(3, 2, width=4.2, height=2.2)
+    runs = {q: _tail_chain_run(ctx, q, 150.0) for q in tapers}
+    t_grid = np.arange(0.0, 150.0, 0.05)         # runs differ in their step, hence in their sampling
+    table, times = {"t_us": t_grid}, {"grain": np.arange(11, 16)}
+    passage = {}
+    for k, (q, (lo, hi)) in enumerate(zip(tapers, windows)):
+        r = runs[q]
+        s = r.series
+        show = (s["t_us"] >= lo) & (s["t_us"] <= hi)
+        u_um = 1000.0 * (s["z_mm"] - r.chain.centres_mm[None, :])
+        for i in grains:
+            name = f"grain{i + 1}_q{label(q)}"
+            for column, values in (("u_um", u_um[:, i]), ("v_m_s", s["v_m_s"][:, i]), ("ke_J", s["ke_J"][:, i])):
+                table[f"{column}_{name}"] = on_grid(t_grid, s["t_us"], values)
+            for a, y in zip(ax[:, k], (u_um[:, i], s["v_m_s"][:, i], s["ke_J"][:, i])):
+                a.plot(s["t_us"][show], y[show], lw=0.8, label=f"{i + 1}")
+            passage[(q, i)] = _first_passage(s["t_us"], s["v_m_s"][:, i])
+        for what in ("onset", "peak", "reverse", "end"):
+            times[f"{what}_us_q{label(q)}"] = np.array([passage[(q, i)][what] for i in grains])
+        times[f"radius_mm_q{label(q)}"] = r.chain.radii_mm[10:15]
+        times[f"z0_mm_q{label(q)}"] = r.chain.centres_mm[10:15]
+        times[f"vmax_m_s_q{label(q)}"] = s["v_m_s"][:, 10:15].max(axis=0)
+        letters = "abc" if k == 0 else "def"
+        for a, ylabel, letter in zip(ax[:, k], ("u (µm)", "v (m/s)", "KE (J)"), letters):
+            a.set(ylabel=ylabel, title=f"({letter}) q = {label(q)}")
+        ax[-1, k].set(xlabel="t (µs)")
+    ax[0, 0].legend(fontsize="x-small", title="grain", ncols=5)
+    return FigureResult(fig, {"": table, "times": times}, _tail_grain_numbers(runs, passage, times))
+
+
+def _tail_grain_numbers(runs, passage, times) -> list[Coefficient]:
+    """Fig. 2.6: the radii and the times the seed's text states, ours beside them."""
+    mono, taper = runs[0.0], runs[0.1]
+    c = [Coefficient("KE_in (J), SiC, r = 5 mm, 10 m/s", mono.KE_in_J, 0.0838)]
+    c += [Coefficient(f"r_{i + 1} (mm), q = 0.1", float(taper.chain.radii_mm[i]), seed)
+          for i, seed in zip(range(10, 15), SEED_RADII_MM)]
+    p0, p1 = (lambda i: passage[(0.0, i)]), (lambda i: passage[(0.1, i)])
+    c += [Coefficient("q = 0: grains 11–15 receive and reflect the pulse (µs)",
+                      f"{p0(10)['onset']:.1f}–{p0(10)['end']:.1f}", "40–120",
+                      f"onset |v_11| > {ONSET_M_S:g} m/s; end |v_11| < {ONSET_M_S:g} m/s after the reflected pulse"),
+          Coefficient("q = 0: delay between neighbours' onsets (µs)", float(np.mean(np.diff(times["onset_us_q0"]))), 5.0,
+                      "seed: 'about 5 µs of compression before it responds'"),
+          Coefficient("q = 0: v_11 peak − onset of grain 13 (µs)", float(p0(10)["peak"] - p0(12)["onset"]), 0.0,
+                      "seed: grain 11 peaks 'just about the time particle 13 starts to respond'"),
+          Coefficient("q = 0: first KE peak of grain 13 (µs)", float(p0(12)["peak"]), 62.5),
+          Coefficient("q = 0: first KE peak of the tail grain 15 (µs)", float(p0(14)["peak"]), None),
+          Coefficient("q = 0: tail grain rebounds (v = 0) at (µs)", float(p0(14)["reverse"]), None)]
+    s = mono.series
+    lo, hi = p0(10)["onset"], p0(10)["end"] if np.isfinite(p0(10)["end"]) else s["t_us"][-1]
+    inside = np.flatnonzero((s["t_us"] >= lo) & (s["t_us"] <= hi))
+    j = inside[np.argmax(s["system_pe_J"][inside])]
+    total = s["system_ke_J"][j] + s["system_pe_J"][j]
+    first = min(range(10, 15), key=lambda i: p0(i)["reverse"])
+    c += [Coefficient("q = 0: system PE maximum at (µs)", float(s["t_us"][j]), 77.0,
+                      "seed: 'nearly all energy is briefly stored as elastic potential energy'"),
+          Coefficient("q = 0: PE/(KE + PE) there", float(s["system_pe_J"][j] / total), "nearly 1"),
+          Coefficient("q = 0: first of grains 11–15 to reverse", f"grain {first + 1} at {p0(first)['reverse']:.2f} µs",
+                      "grain 14", "seed: while the tail grain is still compressing the wall")]
+    c += [Coefficient("q = 0.1: grains 11–15 receive and reflect the pulse (µs)",
+                      f"{p1(10)['onset']:.1f}–{p1(10)['end']:.1f}", None, "as for q = 0; later motion is noise"),
+          Coefficient("q = 0.1: grain 11 accelerates (onset, µs)", float(p1(10)["onset"]), 25.0),
+          Coefficient("q = 0.1: grain 11 compresses grain 12 before it moves (µs)",
+                      float(p1(11)["onset"] - p1(10)["onset"]), "nearly 2", "difference of the onsets"),
+          Coefficient("q = 0.1: grain 11 slows down (its v peak, µs)", float(p1(10)["peak"]), 28.0),
+          Coefficient("q = 0.1: first KE peak of the tail grain 15 (µs)", float(p1(14)["peak"]), None),
+          Coefficient("q = 0.1: tail grain rebounds (v = 0) at (µs)", float(p1(14)["reverse"]), 32.5),
+          Coefficient("onset of grain 11, q = 0.1 / q = 0", float(p1(10)["onset"] / p0(10)["onset"]), 0.5,
+                      "seed: 'in about half the time as the monodisperse case'"),
+          Coefficient("tail rebound time, q = 0.1 / q = 0", float(p1(14)["reverse"] / p0(14)["reverse"]), 0.5,
+                      "seed: 'about half the time'")]
+    for q, r in runs.items():
+        s, at = r.series, passage[(q, 14)]["reverse"]
+        ke = s["ke_J"][np.searchsorted(s["t_us"], at), 10:15] / r.KE_in_J
+        c.append(Coefficient(f"q = {label(q)}: KE_i/KE_in of grains 11–15 at the tail rebound",
+                             ", ".join(f"{x:.3f}" for x in ke), None,
+                             "seed: all measurable for q = 0.1, 'absent in the monodisperse chain'"))
+    ratio = times["vmax_m_s_q0.1"] / times["vmax_m_s_q0"]
+    c.append(Coefficient("max v of grains 11–15, q = 0.1 / q = 0", ", ".join(f"{x:.2f}" for x in ratio), "up to 3",
+                         "seed: 'velocities are higher (up to a factor of 3 in the plots)'"))
+    return c
+
+
+def _net_force_kN(force_kN: np.ndarray, grain: int) -> np.ndarray:
+    """Net contact force on ``grain`` (kN, + = towards the tail) from the recorded (rows × N+1) forces.
+
+    Recorded compressions: pair (i, i+1) in column i, head wall column N−1,
+    tail wall column N. F_i = F_(i−1,i) − F_(i,i+1), the walls closing the ends.
+    """
+    grains = force_kN.shape[1] - 1
+    behind = force_kN[:, grains - 1] if grain == 0 else force_kN[:, grain - 1]
+    ahead = force_kN[:, grains] if grain == grains - 1 else force_kN[:, grain]
+    return behind - ahead
+
+
+def head_tail_forces(ctx) -> FigureResult:
+    """Fig. 2.7: net force on the head and tail grains, N = 15, ω = 0.05 (the caption's 0.5 is a misprint), SiC.
+
+    + = towards the tail; the seed plots the opposite ("negative forces imply
+    acceleration towards the smaller end"). The CSV adds the tail-wall force.
+    """
+    tapers = (0.0, 0.1) if ctx.reduced else (0.0, 0.02, 0.04, 0.06, 0.08, 0.1)
+    duration = 150.0 if ctx.reduced else 500.0
+    fig, ax = new_figure(len(tapers), 2, width=4.2, height=1.6, sharex=True)
+    t_grid = np.arange(0.0, duration, 0.05)
+    table, coefficients = {"t_us": t_grid}, []
+    for k, q in enumerate(tapers):
+        r = _tail_chain_run(ctx, q, duration)
+        s = r.series
+        grains = r.chain.grains
+        head = on_grid(t_grid, s["t_us"], _net_force_kN(s["force_kN"], 0))
+        tail = on_grid(t_grid, s["t_us"], _net_force_kN(s["force_kN"], grains - 1))
+        table[f"F_head_kN_q{label(q)}"], table[f"F_tail_kN_q{label(q)}"] = head, tail
+        table[f"F_tail_wall_kN_q{label(q)}"] = on_grid(t_grid, s["t_us"], s["force_kN"][:, grains])
+        ax[k, 0].plot(t_grid, head, lw=0.6)
+        ax[k, 1].plot(t_grid, tail, lw=0.6)
+        ax[k, 0].set(ylabel="F (kN)", title=f"head grain 1, q = {label(q)}")
+        ax[k, 1].set(title=f"tail grain 15, q = {label(q)}")
+        first = "not reached" if r.F_out_kN is None else f"{r.F_out_kN:.4g} at {r.t_F_out_us:.2f}"
+        coefficients.append(Coefficient(f"q = {label(q)}: first peak of the tail-wall force F_out (kN) at t (µs)",
+                                        first, None))
+    ax[-1, 0].set(xlabel="t (µs)")
+    ax[-1, 1].set(xlabel="t (µs)")
+    return FigureResult(fig, {"": table}, coefficients)
 
 
 # ------------------------------------------------------------------ energy partition

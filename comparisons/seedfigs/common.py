@@ -4,7 +4,7 @@ The base scene is the seed's (§1.3): Ti6Al4V grains, head radius 5 mm, head
 grain at 10 m/s, elastic walls, Hertz n = 5/2, ω = 0, automatic time step.
 E_K and E_K-like ratios do not depend on the material, so Ti6Al4V is kept
 also where the seed used SiC (ω ≠ 0) except in figures that print energies
-in joules (2.4, 2.5: SiC, KE_in = 0.0838 J as in the seed).
+in joules (2.4–2.7: SiC, KE_in = 0.0838 J as in the seed).
 """
 from __future__ import annotations
 
