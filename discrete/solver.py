@@ -56,6 +56,7 @@ class Result:
     energy_final_J: float
     series: dict = field(default_factory=dict)
     interrupted: bool = False
+    warnings: list = field(default_factory=list)
 
     @property
     def grain_steps(self) -> int:
@@ -81,6 +82,7 @@ class Result:
             "grains": self.chain.grains,
             "integrator": self.scene.run.integrator,
             "interrupted": self.interrupted,
+            "warnings": list(self.warnings),
         }
 
 
@@ -211,12 +213,30 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
     lossless = scene.contact.restitution == 0.0
     energy_error = (energy - ke_in) / ke_in if lossless else None
 
+    warnings = first_peak_warnings(e_k, grains)
     series = {}
     if recording:
         used = done // rec_every + 1
         series = _series(spec, chain, dt * rec_every, used, rec_u, rec_v, rec_f, rec_pe)
     return Result(scene, chain, dt, done, kernel_s, ke_in, e_k, t_peak, f_out, t_f,
-                  energy_error, energy, series, interrupted)
+                  energy_error, energy, series, interrupted, warnings)
+
+
+#: A first peak this close to the detection threshold is not a clear pulse.
+CLEAR_PEAK_FACTOR = 10.0
+
+
+def first_peak_warnings(e_k, grains: int) -> list[str]:
+    """Why E_K may not mean what the seed means by it (empty when it does)."""
+    if grains == 1:
+        return []
+    if e_k is None:
+        return ["the tail grain's kinetic energy had no first peak above "
+                f"{PEAK_THRESHOLD:g}·KE_in in the simulated time (raise run.duration_us)"]
+    if e_k < CLEAR_PEAK_FACTOR * PEAK_THRESHOLD:
+        return [f"E_K = {e_k:.3g} is within {CLEAR_PEAK_FACTOR:g}× of the peak-detection threshold "
+                f"{PEAK_THRESHOLD:g}: the pulse reaches the tail as noise, with no clear first peak"]
+    return []
 
 
 def _refine_peaks(events, chain, masses, ke_in, k_tail, n_exp, dt):

@@ -88,8 +88,8 @@ def main(args) -> int:
     result = solve(scene, recording=recording, progress=progress)
     progress.close()
     summary = result.summary()
-    if result.E_K is None:
-        log.warning("the tail grain's first kinetic-energy peak was not reached; raise run.duration_us")
+    for warning in result.warnings:
+        log.warning(warning)
     if recording:
         with staged_directory(args.out) as stage:
             files = write_series(stage, result)
