@@ -126,13 +126,29 @@ def choose_timestep(scene: Scene, chain: Chain) -> float:
     return dt
 
 
-def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
-    """Integrate the scene's chain; ``recording`` keeps the scene's output series."""
+def check_supported(scene: Scene) -> None:
+    """Refuse scenes the discrete kernels cannot run (one-line SceneErrors)."""
     if scene.solver.kind != "discrete":
-        raise SceneError("solver.kind", f"discrete.solve runs only solver.kind = \"discrete\" (got {scene.solver.kind!r})")
+        raise SceneError("solver.kind", f"the discrete solver runs only solver.kind = \"discrete\" (got {scene.solver.kind!r})")
     if scene.run.integrator == "yoshida4" and scene.contact.restitution > 0:
         raise SceneError("run.integrator", "yoshida4 takes only contact.restitution = 0 (its backward sub-step "
                                            "would flip the loading/unloading test); use verlet")
+
+
+def step_count(scene: Scene, chain: Chain, dt: float) -> int:
+    """Steps of ``run.duration_us`` (or of the cap on an ``"auto"`` run) at step dt."""
+    if scene.run.duration_us == "auto":
+        times = contact_times_us(chain, scene.impact.velocity_m_s / 1000.0, scene.contact.exponent)
+        t_c = float(times.max()) if times.size else 1.0
+        duration = AUTO_DURATION_CONTACTS_PER_GRAIN * max(chain.grains, 1) * t_c
+    else:
+        duration = float(scene.run.duration_us)
+    return max(1, int(math.ceil(duration / dt - 1e-9)))
+
+
+def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
+    """Integrate the scene's chain; ``recording`` keeps the scene's output series."""
+    check_supported(scene)
     chain = chain_of(scene)
     n_exp = scene.contact.exponent
     v0 = scene.impact.velocity_m_s / 1000.0
@@ -142,16 +158,11 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
     masses = chain.masses_mg
     grains = chain.grains
     times = contact_times_us(chain, v0, n_exp)
-    if scene.run.duration_us == "auto":
-        t_c = float(times.max()) if times.size else 1.0
-        duration = AUTO_DURATION_CONTACTS_PER_GRAIN * max(grains, 1) * t_c
-    else:
-        duration = float(scene.run.duration_us)
-    nsteps = max(1, int(math.ceil(duration / dt - 1e-9)))
+    nsteps = step_count(scene, chain, dt)
 
     if recording:
         if scene.outputs.interval_us == "auto":
-            interval = 0.05 * float(times.min()) if times.size else duration / 2000.0
+            interval = 0.05 * float(times.min()) if times.size else nsteps * dt / 2000.0
         else:
             interval = float(scene.outputs.interval_us)
         rec_every = max(1, int(round(interval / dt)))

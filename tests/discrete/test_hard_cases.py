@@ -22,7 +22,7 @@ def test_tiny_interstitials_conserve_energy_and_do_not_interpenetrate():
     r = solve(s, recording=True)
     e = r.series["system_ke_J"] + r.series["system_pe_J"]
     assert np.max(np.abs(e - r.KE_in_J)) / r.KE_in_J < 1e-6
-    z, radii = r.series["z_mm"], r.chain.radii_mm
+    z = r.series["z_mm"]
     # no grain passes through its neighbour: the centres keep their order. (The model's
     # overlaps do get large here — up to 57 % of an interstitial's radius, measured — far
     # outside Hertz's small-strain range: the continuum model is the check on that.)

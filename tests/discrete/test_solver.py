@@ -1,5 +1,4 @@
 """Physics of the discrete Hertz-chain solver: conservation, analytic limits, seed numbers."""
-import math
 
 import numpy as np
 import pytest

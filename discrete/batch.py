@@ -1,0 +1,542 @@
+"""Many chains at once: the batched integrator behind ``taperchain sweep``.
+
+The physics is exactly that of the single-chain kernel (kernel.py, seed
+eq. 1.6 with walls §1.3.4 and Walton–Braun restitution §1.3.3)::
+
+    m_i z̈_i = F(δ_{i−1,i}) − F(δ_{i,i+1}),   F(δ) = n·a·δ^(n−1) for δ > 0,
+    δ_{i,i+1} = u_i − u_{i+1},  δ_head = −u_0,  δ_tail = u_{N−1},
+
+unloading force (1 − ω)·F while δ has not grown since the previous force
+evaluation, velocity Verlet (or Yoshida's 4th-order composition) with the
+chain's own time step, and the same first-peak events (tail kinetic energy,
+then tail-wall overlap) refined by :func:`observables.hermite_extremum`.
+
+What differs is the layout. Chains of the same N and kernel (exponent,
+restitution rule, integrator) run W = 8 at a time — one SIMD block, the 8
+float64 lanes of an AVX-512 register. A block's state is one flat buffer
+``(1 + N rows, FIELDS, W)``: a parameter row, then the grains head first,
+each field (u, v, a, restitution history, k, 1/m, …) holding the W chains
+contiguously, so the inner loops run across chains and LLVM emits SIMD code
+for them (``vsqrtpd``, masked selects). Each chain has its own time step,
+masses, strengths, ω and walls (a missing wall is a zero strength: an exact
+0.0 is added). One pass over the rows does a whole Verlet step: drift row
+i+1, the force of pair (i, i+1), then row i's acceleration
+a_i = (F_{i−1,i} − F_{i,i+1})/m_i and its second half kick — the
+floating-point operations of kernel.py in its order, so the two agree to
+the last bit in practice (tests/discrete/test_batch.py asserts 1e-12).
+
+Two things cost nothing in accuracy:
+
+- contacts are open below kernel.py's floor (δ^(n−1) < 1e-200), exactly as
+  the single-chain kernel: no subnormal number is ever formed;
+- rows ahead of the precursor front, where u = v = a = 0 exactly in every
+  chain of the block, are not touched until the front reaches them (the
+  single-chain kernel computes the same zeros).
+
+A chain that has found its peaks keeps being integrated (cheaper than
+masking it) with its results frozen; the block stops when all W are done.
+Chains are sorted by their expected number of steps before being blocked,
+so lanes finish at similar times. :class:`BatchTiming` reports the work
+(grain-steps as the solver counts them, and lane-rows actually swept) and
+the kernel time, for ns per grain-step.
+
+Units: mm, µs, mg, kN, J.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numba
+import numpy as np
+
+from taperchain.scene import Scene, chain_of
+
+from . import kernel as K
+from .observables import PEAK_THRESHOLD, hermite_extremum
+from .solver import AUTO_DURATION_CONTACTS_PER_GRAIN, check_supported, choose_timestep, step_count
+
+#: Chains per SIMD block: the 8 float64 lanes of an AVX-512 register.
+W = 8
+
+# A block of W chains is one flat float64 buffer of 1 + N rows (a parameter
+# row, then the grains head first) of FIELDS slots, each slot the W lanes.
+# Every row repeats the per-chain constants (KEEP and the sub-step
+# factors): then every address in a sweep is a row pointer plus a
+# compile-time constant, which is what lets LLVM prove that the W lanes do not
+# overlap and emit SIMD code without run-time alias checks.
+# Row fields: U, V, A displacement/velocity/acceleration; P, P2, PHI the
+# restitution history (the two previous overlaps and the last unloading
+# factor, restitution.py) and K = n·a of the contact with the next row (tail
+# row: the tail wall; parameter row: the head wall); M = 1/m; FL the force
+# on the row from its head side; D the clipped overlap (scratch); HS + 3j,
+# + 1, + 2 = s, s²/2, s/2 of Verlet sub-step j (s = w_j·dt).
+F_U, F_V, F_A, F_P, F_P2, F_PHI, F_K, F_M, F_FL, F_KEEP, F_D, F_HS = range(12)
+FIELDS = F_HS + 9
+# per-lane event rows, after the single-chain kernel's EV_* layout
+_V_PREV, _A_PREV, _U_PREV, _DONE, _LIMIT = K.EV_SIZE, K.EV_SIZE + 1, K.EV_SIZE + 2, K.EV_SIZE + 3, K.EV_SIZE + 4
+EVENTS = K.EV_SIZE + 5
+
+
+@dataclass(frozen=True)
+class ChainSetup:
+    """The numbers one chain of a batch needs (plain arrays: cheap to pickle).
+
+    masses_mg (N,), k_pairs (N−1,) = n·a per pair, k_head/k_tail = n·a of the
+    walls (0 where none), keep = 1 − ω, dt_us, max_steps (run.duration_us),
+    v0_mm_us the head grain's initial speed.
+    """
+
+    masses_mg: np.ndarray
+    k_pairs: np.ndarray
+    k_head: float
+    k_tail: float
+    tail_wall: bool
+    keep: float
+    dt_us: float
+    max_steps: int
+    v0_mm_us: float
+    exponent: float
+    integrator: str
+    switch: str = "located"
+
+    @property
+    def grains(self) -> int:
+        return len(self.masses_mg)
+
+    @property
+    def group(self) -> tuple:
+        """Chains that can share a batch: same N and compiled kernel."""
+        return (self.grains,) + self.kernel
+
+    @property
+    def kernel(self) -> tuple:
+        """The arguments of :func:`build_batch_kernel` for this chain."""
+        lossy = self.keep < 1.0
+        return (self.exponent, lossy, self.switch if lossy else "seed", self.integrator)
+
+    def estimated_steps(self) -> float:
+        """A cheap guess at the steps to the first peaks, for sorting batches."""
+        return float(self.max_steps) / AUTO_DURATION_CONTACTS_PER_GRAIN * 1.5
+
+
+@dataclass(frozen=True)
+class ChainOutcome:
+    """First-peak observables of one chain (None where a peak was not reached)."""
+
+    E_K: float | None
+    t_peak_us: float | None
+    F_out_kN: float | None
+    t_F_out_us: float | None
+    KE_in_J: float
+    dt_us: float
+    steps: int
+
+
+@dataclass(frozen=True)
+class BatchTiming:
+    """Work and kernel time of a batch run: ns/grain-step = 1e9·kernel_s/grain_steps.
+
+    grain_steps counts N × steps of every chain up to its own stop (the
+    solver's definition); lane_steps what the kernel actually swept (finished
+    chains still riding along, rows ahead of the front skipped).
+    """
+
+    grain_steps: int
+    lane_steps: int
+    kernel_s: float
+
+    @property
+    def ns_per_grain_step(self) -> float:
+        return 1e9 * self.kernel_s / max(self.grain_steps, 1)
+
+    def __add__(self, other: "BatchTiming") -> "BatchTiming":
+        return BatchTiming(self.grain_steps + other.grain_steps, self.lane_steps + other.lane_steps,
+                           self.kernel_s + other.kernel_s)
+
+
+def setup_of(scene: Scene) -> ChainSetup:
+    """A scene's chain as a :class:`ChainSetup` (time step and duration as solver.solve)."""
+    check_supported(scene)
+    chain = chain_of(scene)
+    n_exp = scene.contact.exponent
+    dt = choose_timestep(scene, chain)
+    return ChainSetup(
+        masses_mg=chain.masses_mg,
+        k_pairs=n_exp * chain.pair_strengths,
+        k_head=n_exp * chain.wall_strength("head"),
+        k_tail=n_exp * chain.wall_strength("tail"),
+        tail_wall=scene.walls.tail != "none",
+        keep=1.0 - scene.contact.restitution,
+        dt_us=dt,
+        max_steps=step_count(scene, chain, dt),
+        v0_mm_us=scene.impact.velocity_m_s / 1000.0,
+        exponent=float(n_exp),
+        integrator=scene.run.integrator,
+        switch=scene.contact.unloading_switch,
+    )
+
+
+@numba.njit(inline="always")
+def _law(d, kind, m_exp):
+    """δ^(n−1) (kind 0: n = 5/2 as δ·√δ, 1: n = 2, 2: n = 3, 3: pow); 0 at δ = 0."""
+    if kind == 0:
+        return d * math.sqrt(d)
+    elif kind == 1:
+        return d
+    elif kind == 2:
+        return d * d
+    return d**m_exp
+
+
+# slot offsets as unsigned integers: unsigned indices carry no negative-index
+# wraparound, so LLVM sees W consecutive addresses and emits SIMD loads/stores
+_U, _V, _A, _P, _P2, _PHI, _K, _M, _FL, _KEEP, _D = (np.uint64(f * W) for f in range(F_HS))
+_HS = tuple(np.uint64((F_HS + 3 * j) * W) for j in range(3))
+_ROW = np.uint64(FIELDS * W)
+_ONE = np.uint64(W)
+
+
+@numba.njit(inline="always")
+def _contact(S, r, d, l, kind, m_exp, lossy, located, floor):
+    """Force of the contact stored in row ``r`` at overlap d: k·δ^(n−1), 0 below ``floor``.
+
+    With ω > 0, times the unloading factor of restitution.py: the seed rule
+    (1 − ω once δ stops growing) or the located rule, written branch-free
+    (every load outside the selects) so that it vectorises.
+    """
+    keep = S[r + _KEEP + l]
+    p1 = S[r + _P + l]
+    dd = d if d > floor else 0.0
+    f = S[r + _K + l] * _law(dd, kind, m_exp)
+    if lossy:
+        new = 1.0 if p1 < dd else keep
+        if located:
+            p2 = S[r + _P2 + l]
+            old = S[r + _PHI + l]
+            curvature = p2 - 2.0 * p1 + dd
+            fix = (new != old) & (p1 > 0.0) & (p2 > 0.0) & (curvature != 0.0)
+            theta = 0.5 * (p2 - dd) / (curvature if fix else 1.0)
+            theta = theta if theta > -0.5 else -0.5   # clipped to [−½, 1] as restitution.py
+            theta = theta if theta < 1.0 else 1.0
+            f *= new + (old - new) * (theta - 0.5) if fix else new
+            S[r + _P2 + l] = p1
+            S[r + _PHI + l] = new
+        else:
+            f *= new
+        S[r + _P + l] = dd
+    return f
+
+
+@numba.njit(inline="always")
+def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, width):
+    """One Verlet (sub)step of the W chains of the block at ``S[base:]``.
+
+    Per row i: drift row i+1 (u += s·v + s²/2·a, v += s/2·a), the force f of
+    pair (i, i+1), then a_i = (f_{i−1} − f)/m_i and v_i += s/2·a_i — the
+    operations of kernel.py in its order, branch-free so that the lane loops
+    vectorise. Rows above ``front`` are exactly zero in every lane and are
+    skipped. ``hs`` is the slot of the sub-step's factors. Returns the new
+    front: one row further once the force reaches the first resting row.
+    """
+    hh = hs + _ONE
+    hk = hs + _ONE + _ONE
+    p = base              # parameter row: the head wall
+    r = base + _ROW       # row 0
+    for lane in range(width):
+        l = np.uint64(lane)
+        a0 = S[r + _A + l]
+        S[r + _U + l] += S[r + hs + l] * S[r + _V + l] + S[r + hh + l] * a0
+        S[r + _V + l] += S[r + hk + l] * a0
+        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, kind, m_exp, lossy, located, floor)
+    for i in range(front):
+        q = r + _ROW
+        if located:
+            # two passes: the overlaps first, so that the located switch's
+            # division is paid only in the rare rows where a contact turns
+            fixes = 0
+            for lane in range(width):
+                l = np.uint64(lane)
+                an = S[q + _A + l]
+                u1 = S[q + _U + l] + (S[r + hs + l] * S[q + _V + l] + S[r + hh + l] * an)
+                S[q + _U + l] = u1
+                S[q + _V + l] += S[r + hk + l] * an
+                d = S[r + _U + l] - u1
+                dd = d if d > floor else 0.0
+                S[r + _D + l] = dd
+                p1 = S[r + _P + l]
+                new = 1.0 if p1 < dd else S[r + _KEEP + l]
+                fixes += (new != S[r + _PHI + l]) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
+            if fixes:
+                for lane in range(width):
+                    l = np.uint64(lane)
+                    f = _contact(S, r, S[r + _D + l], l, kind, m_exp, lossy, located, floor)
+                    acc = (S[r + _FL + l] - f) * S[r + _M + l]
+                    S[r + _A + l] = acc
+                    S[r + _V + l] += S[r + hk + l] * acc
+                    S[q + _FL + l] = f
+            else:
+                for lane in range(width):
+                    l = np.uint64(lane)
+                    dd = S[r + _D + l]
+                    p1 = S[r + _P + l]
+                    new = 1.0 if p1 < dd else S[r + _KEEP + l]
+                    f = S[r + _K + l] * _law(dd, kind, m_exp)
+                    f *= new
+                    S[r + _P2 + l] = p1
+                    S[r + _PHI + l] = new
+                    S[r + _P + l] = dd
+                    acc = (S[r + _FL + l] - f) * S[r + _M + l]
+                    S[r + _A + l] = acc
+                    S[r + _V + l] += S[r + hk + l] * acc
+                    S[q + _FL + l] = f
+            r = q
+            continue
+        for lane in range(width):
+            l = np.uint64(lane)
+            an = S[q + _A + l]
+            u1 = S[q + _U + l] + (S[r + hs + l] * S[q + _V + l] + S[r + hh + l] * an)
+            S[q + _U + l] = u1
+            S[q + _V + l] += S[r + hk + l] * an
+            f = _contact(S, r, S[r + _U + l] - u1, l, kind, m_exp, lossy, located, floor)
+            acc = (S[r + _FL + l] - f) * S[r + _M + l]
+            S[r + _A + l] = acc
+            S[r + _V + l] += S[r + hk + l] * acc
+            S[q + _FL + l] = f
+        r = q
+    if front == n - 1:
+        for lane in range(width):
+            l = np.uint64(lane)
+            f = _contact(S, r, S[r + _U + l], l, kind, m_exp, lossy, located, floor)
+            acc = (S[r + _FL + l] - f) * S[r + _M + l]
+            S[r + _A + l] = acc
+            S[r + _V + l] += S[r + hk + l] * acc
+        return front
+    moved = 0
+    for lane in range(width):
+        l = np.uint64(lane)
+        acc = S[r + _FL + l] * S[r + _M + l]
+        S[r + _A + l] = acc
+        S[r + _V + l] += S[r + hk + l] * acc
+        moved += acc != 0.0
+    return front + 1 if moved else front
+
+
+@numba.njit(inline="always")
+def _watch_tail(S, t, E, step, tail_wall):
+    """The single-chain kernel's first-peak events for each lane; returns lanes finished."""
+    hits = 0
+    for l in range(W):
+        vt = S[t + _V + np.uint64(l)]
+        at = S[t + _A + np.uint64(l)]
+        vp = E[_V_PREV, l]
+        ap = E[_A_PREV, l]
+        complete = (E[K.EV_KE_FOUND, l] > 0.0) & ((E[K.EV_F_FOUND, l] > 0.0) | (not tail_wall[l]))
+        hits += ((vp * ap > 0.0) & (vt * at <= 0.0)) | ((vp > 0.0) & (vt <= 0.0)) | (step >= E[_LIMIT, l]) | complete
+    finished = 0
+    if hits:
+        for l in range(W):
+            if E[_DONE, l] != 0.0:
+                continue
+            vt = S[t + _V + np.uint64(l)]
+            at = S[t + _A + np.uint64(l)]
+            ut = S[t + _U + np.uint64(l)]
+            v_prev = E[_V_PREV, l]
+            a_prev = E[_A_PREV, l]
+            if E[K.EV_KE_FOUND, l] == 0.0:
+                # first maximum of the tail kinetic energy: m·v·a goes from + to −
+                if v_prev * a_prev > 0.0 and vt * at <= 0.0 and \
+                        0.5 * vt * vt / S[t + _M + np.uint64(l)] > E[K.EV_THRESHOLD, l]:
+                    E[K.EV_KE_FOUND, l] = 1.0
+                    E[K.EV_KE_STEP, l] = step
+                    E[K.EV_KE_BRACKET, l] = v_prev
+                    E[K.EV_KE_BRACKET + 1, l] = a_prev
+                    E[K.EV_KE_BRACKET + 2, l] = vt
+                    E[K.EV_KE_BRACKET + 3, l] = at
+            elif tail_wall[l] and E[K.EV_F_FOUND, l] == 0.0:
+                # then the first maximum of the tail-wall overlap: v goes from + to −
+                if v_prev > 0.0 and vt <= 0.0 and ut > 0.0:
+                    E[K.EV_F_FOUND, l] = 1.0
+                    E[K.EV_F_STEP, l] = step
+                    E[K.EV_F_BRACKET, l] = E[_U_PREV, l]
+                    E[K.EV_F_BRACKET + 1, l] = v_prev
+                    E[K.EV_F_BRACKET + 2, l] = ut
+                    E[K.EV_F_BRACKET + 3, l] = vt
+            if (E[K.EV_KE_FOUND, l] > 0.0 and (E[K.EV_F_FOUND, l] > 0.0 or not tail_wall[l])) \
+                    or step >= E[_LIMIT, l]:
+                E[_DONE, l] = step
+                finished += 1
+    for l in range(W):
+        E[_V_PREV, l] = S[t + _V + np.uint64(l)]
+        E[_A_PREV, l] = S[t + _A + np.uint64(l)]
+        E[_U_PREV, l] = S[t + _U + np.uint64(l)]
+    return finished
+
+
+@lru_cache(maxsize=32)
+def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: str):
+    """Compile (or load from numba's cache) the block integrator for one group.
+
+    The returned ``integrate(S, E, tail_wall, n, rows_swept, W)`` runs every
+    block of ``S`` (blocks × (1 + n) × FIELDS × W, flattened) until all
+    its lanes have found their peaks or reached their step limit; per-lane
+    results land in ``E`` (blocks × EVENTS × W), lane-rows swept per block in
+    ``rows_swept``.
+    """
+    kind = 0 if exponent == 2.5 else 1 if exponent == 2.0 else 2 if exponent == 3.0 else 3
+    m_exp = exponent - 1.0
+    floor = K.open_below(exponent)
+    located = lossy and switch == "located"
+    n_sub = 1 if integrator == "verlet" else 3
+    hs0, hs1, hs2 = _HS
+
+    @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
+    def integrate(S, E, tail_wall, n, rows_swept, width):
+        size = np.uint64((1 + n) * FIELDS * W)
+        for b in range(E.shape[0]):
+            base = np.uint64(b) * size
+            t = base + np.uint64(n * FIELDS * W)
+            Eb = E[b]
+            twb = tail_wall[b]
+            active = 0
+            for l in range(W):
+                if Eb[_DONE, l] == 0.0:
+                    active += 1
+            front = 0 if n == 1 else 1
+            step = 0
+            rows = 0
+            while active > 0:
+                step += 1
+                rows += (front + 1) * n_sub
+                front = _sweep_block(S, base, n, hs0, front, kind, m_exp, lossy, located, floor, width)
+                if n_sub == 3:
+                    front = _sweep_block(S, base, n, hs1, front, kind, m_exp, lossy, located, floor, width)
+                    front = _sweep_block(S, base, n, hs2, front, kind, m_exp, lossy, located, floor, width)
+                if front == n - 1:
+                    active -= _watch_tail(S, t, Eb, step, twb)
+                elif step >= Eb[_LIMIT].min():
+                    active -= _watch_tail(S, t, Eb, step, twb)
+            rows_swept[b] = rows
+
+    return integrate
+
+
+def solve_batch(setups: list[ChainSetup]) -> tuple[list[ChainOutcome], BatchTiming]:
+    """Integrate every chain to its first peaks; outcomes in the order given.
+
+    Chains are grouped (same N, exponent, integrator, lossy or not), sorted
+    by their expected number of steps and run W at a time.
+    """
+    outcomes: list[ChainOutcome | None] = [None] * len(setups)
+    timing = BatchTiming(0, 0, 0.0)
+    groups: dict[tuple, list[int]] = {}
+    for index, setup in enumerate(setups):
+        groups.setdefault(setup.group, []).append(index)
+    for members in groups.values():
+        members.sort(key=lambda i: setups[i].estimated_steps())
+        results, t = _run_group([setups[i] for i in members])
+        timing = timing + t
+        for i, result in zip(members, results):
+            outcomes[i] = result
+    return outcomes, timing
+
+
+def _pack(setups: list[ChainSetup]):
+    """The flat block buffer S, events E and tail-wall flags of a group (padded to W)."""
+    n = setups[0].grains
+    n_sub = 1 if setups[0].integrator == "verlet" else 3
+    weights = (1.0,) if n_sub == 1 else (K.YOSHIDA_W1, K.YOSHIDA_W0, K.YOSHIDA_W1)
+    blocks = -(-len(setups) // W)
+    padded = setups + [setups[0]] * (blocks * W - len(setups))
+    rows = np.zeros((blocks * W, 1 + n, FIELDS))    # lane, row (parameter row first), field
+    E = np.zeros((blocks * W, EVENTS))
+    tail_wall = np.zeros(blocks * W, dtype=np.bool_)
+    for c, s in enumerate(padded):
+        for j, w in enumerate(weights):
+            step = w * s.dt_us if n_sub > 1 else s.dt_us
+            rows[c, :, F_HS + 3 * j] = step
+            rows[c, :, F_HS + 3 * j + 1] = 0.5 * step * step
+            rows[c, :, F_HS + 3 * j + 2] = 0.5 * step
+        rows[c, :, F_KEEP] = s.keep
+        rows[c, :, F_PHI] = s.keep   # the history the solver's initial force evaluation leaves
+        rows[c, 0, F_K] = s.k_head
+        rows[c, 1:, F_M] = 1.0 / s.masses_mg
+        rows[c, 1:-1, F_K] = s.k_pairs
+        rows[c, -1, F_K] = s.k_tail
+        rows[c, 1, F_V] = s.v0_mm_us
+        ke_in = 0.5 * s.masses_mg[0] * s.v0_mm_us**2
+        E[c, K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
+        E[c, _LIMIT] = s.max_steps
+        E[c, _DONE] = 0.0 if c < len(setups) else -1.0   # padding lanes never count
+        if n == 1:  # the head is the tail: its kinetic energy peaks at t = 0
+            E[c, K.EV_KE_FOUND] = 1.0
+            E[c, _V_PREV] = s.v0_mm_us
+        tail_wall[c] = s.tail_wall
+    # (blocks, rows, fields, W): the lane index contiguous
+    S = _aligned(rows.reshape(blocks, W, 1 + n, FIELDS).transpose(0, 2, 3, 1).reshape(-1))
+    E = np.ascontiguousarray(E.reshape(blocks, W, EVENTS).transpose(0, 2, 1))
+    return S, E, np.ascontiguousarray(tail_wall.reshape(blocks, W))
+
+
+def _aligned(values: np.ndarray, alignment: int = 64) -> np.ndarray:
+    """A copy of ``values`` whose data starts on a cache line (each W-lane slot is one line)."""
+    raw = np.empty(values.size + alignment // 8, dtype=np.float64)
+    start = (-raw.ctypes.data % alignment) // 8
+    out = raw[start:start + values.size]
+    out[:] = values
+    return out
+
+
+def _run_group(setups: list[ChainSetup]) -> tuple[list[ChainOutcome], BatchTiming]:
+    """All chains of one group key, W per block."""
+    first = setups[0]
+    n = first.grains
+    integrate = prepare_kernel(first)
+    S, E, tail_wall = _pack(setups)
+    rows_swept = np.zeros(E.shape[0], dtype=np.int64)
+    start = time.perf_counter()
+    integrate(S, E, tail_wall, n, rows_swept, W)
+    kernel_s = time.perf_counter() - start
+    ev = E.transpose(0, 2, 1).reshape(-1, EVENTS)
+    outcomes = []
+    for c, setup in enumerate(setups):
+        ke_in = 0.5 * setup.masses_mg[0] * setup.v0_mm_us**2
+        outcomes.append(_refine(ev[c], setup, ke_in, int(ev[c, _DONE])))
+    grain_steps = n * sum(o.steps for o in outcomes)
+    return outcomes, BatchTiming(grain_steps, int(rows_swept.sum()) * W, kernel_s)
+
+
+def prepare_kernel(setup: ChainSetup):
+    """The compiled kernel for a chain's group (compiled or loaded from cache now)."""
+    integrate = build_batch_kernel(*setup.kernel)
+    _warm_up(integrate, setup.grains)
+    return integrate
+
+
+def _warm_up(integrate, n: int) -> None:
+    """Compile or load the kernel outside the timed call (a block with nothing to do)."""
+    S = np.zeros((1 + n) * FIELDS * W)
+    E = np.zeros((1, EVENTS, W))
+    E[0, _DONE] = -1.0
+    integrate(S, E, np.zeros((1, W), dtype=np.bool_), n, np.zeros(1, dtype=np.int64), W)
+
+
+def _refine(events: np.ndarray, setup: ChainSetup, ke_in: float, steps: int) -> ChainOutcome:
+    """E_K, t_peak, F_out, t_F from one chain's brackets (as solver._refine_peaks)."""
+    dt = setup.dt_us
+    e_k = t_peak = f_out = t_f = None
+    if setup.grains == 1:
+        e_k, t_peak = 1.0, 0.0
+    elif events[K.EV_KE_FOUND] > 0:
+        b = K.EV_KE_BRACKET
+        tau, v_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
+        e_k = 0.5 * setup.masses_mg[-1] * v_peak**2 / ke_in
+        t_peak = (events[K.EV_KE_STEP] - 1) * dt + tau
+    if events[K.EV_F_FOUND] > 0:
+        b = K.EV_F_BRACKET
+        tau, u_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
+        f_out = setup.k_tail * u_peak ** (setup.exponent - 1.0)
+        t_f = (events[K.EV_F_STEP] - 1) * dt + tau
+    return ChainOutcome(e_k, t_peak, f_out, t_f, float(ke_in), dt, steps)
