@@ -55,7 +55,7 @@ import numpy as np
 from taperchain.scene import Scene, chain_of
 
 from . import kernel as K
-from .observables import PEAK_THRESHOLD, hermite_extremum
+from .observables import PEAK_THRESHOLD, refine_peaks
 from .solver import AUTO_DURATION_CONTACTS_PER_GRAIN, check_supported, choose_timestep, step_count
 
 #: Chains per SIMD block: the 8 float64 lanes of an AVX-512 register.
@@ -524,19 +524,9 @@ def _warm_up(integrate, n: int) -> None:
 
 
 def _refine(events: np.ndarray, setup: ChainSetup, ke_in: float, steps: int) -> ChainOutcome:
-    """E_K, t_peak, F_out, t_F from one chain's brackets (as solver._refine_peaks)."""
+    """E_K, t_peak, F_out, t_F from one chain's brackets (observables.refine_peaks, as the solver)."""
     dt = setup.dt_us
-    e_k = t_peak = f_out = t_f = None
-    if setup.grains == 1:
-        e_k, t_peak = 1.0, 0.0
-    elif events[K.EV_KE_FOUND] > 0:
-        b = K.EV_KE_BRACKET
-        tau, v_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
-        e_k = 0.5 * setup.masses_mg[-1] * v_peak**2 / ke_in
-        t_peak = (events[K.EV_KE_STEP] - 1) * dt + tau
-    if events[K.EV_F_FOUND] > 0:
-        b = K.EV_F_BRACKET
-        tau, u_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
-        f_out = setup.k_tail * u_peak ** (setup.exponent - 1.0)
-        t_f = (events[K.EV_F_STEP] - 1) * dt + tau
+    e_k, t_peak, f_out, t_f = refine_peaks(events, grains=setup.grains, tail_mass_mg=setup.masses_mg[-1],
+                                           ke_in_J=ke_in, k_tail=setup.k_tail, exponent=setup.exponent,
+                                           dt_us=dt)
     return ChainOutcome(e_k, t_peak, f_out, t_f, float(ke_in), dt, steps)

@@ -51,3 +51,28 @@ def hermite_extremum(y0: float, d0: float, y1: float, d1: float, h: float) -> tu
     s = min(max(inside[0] if inside else (0.0 if abs(d0) < abs(d1) else 1.0), 0.0), 1.0)
     value = y0 + h * d0 * s + c2 * s * s + c3 * s**3
     return s * h, value
+
+
+def refine_peaks(events, *, grains: int, tail_mass_mg: float, ke_in_J: float, k_tail: float,
+                 exponent: float, dt_us: float):
+    """(E_K, t_peak_us, F_out_kN, t_F_out_us) from a kernel's ``events`` brackets.
+
+    None where a peak was not found. N = 1: the head is the tail and its
+    kinetic energy peaks at t = 0 (E_K = 1).
+    """
+    from . import kernel as K
+
+    e_k = t_peak = f_out = t_f = None
+    if grains == 1:
+        e_k, t_peak = 1.0, 0.0
+    elif events[K.EV_KE_FOUND] > 0:
+        b = K.EV_KE_BRACKET
+        tau, v_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt_us)
+        e_k = 0.5 * tail_mass_mg * v_peak**2 / ke_in_J
+        t_peak = (events[K.EV_KE_STEP] - 1) * dt_us + tau
+    if events[K.EV_F_FOUND] > 0:
+        b = K.EV_F_BRACKET
+        tau, u_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt_us)
+        f_out = k_tail * u_peak ** (exponent - 1.0)
+        t_f = (events[K.EV_F_STEP] - 1) * dt_us + tau
+    return e_k, t_peak, f_out, t_f

@@ -25,7 +25,7 @@ from taperchain.scene import Scene, chain_of
 
 from . import kernel as K
 from .chain import Chain
-from .observables import PEAK_THRESHOLD, hermite_extremum
+from .observables import PEAK_THRESHOLD, refine_peaks
 from .restitution import new_history
 from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
 
@@ -219,7 +219,8 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
         interrupted = True
         log.warning("interrupted at t = %.6g µs; keeping the %d steps done", done * dt, done)
 
-    e_k, t_peak, f_out, t_f = _refine_peaks(events, chain, masses, ke_in, k_tail, n_exp, dt)
+    e_k, t_peak, f_out, t_f = refine_peaks(events, grains=grains, tail_mass_mg=masses[-1], ke_in_J=ke_in,
+                                           k_tail=k_tail, exponent=n_exp, dt_us=dt)
     energy = 0.5 * float(np.sum(masses * v * v)) + potential_energy_J(chain, u, n_exp)
     lossless = scene.contact.restitution == 0.0
     energy_error = (energy - ke_in) / ke_in if lossless else None
@@ -248,24 +249,6 @@ def first_peak_warnings(e_k, grains: int) -> list[str]:
         return [f"E_K = {e_k:.3g} is within {CLEAR_PEAK_FACTOR:g}× of the peak-detection threshold "
                 f"{PEAK_THRESHOLD:g}: the pulse reaches the tail as noise, with no clear first peak"]
     return []
-
-
-def _refine_peaks(events, chain, masses, ke_in, k_tail, n_exp, dt):
-    """E_K, t_peak, F_out, t_F from the kernel's brackets (observables.py)."""
-    e_k = t_peak = f_out = t_f = None
-    if chain.grains == 1:
-        e_k, t_peak = 1.0, 0.0
-    elif events[K.EV_KE_FOUND] > 0:
-        b = K.EV_KE_BRACKET
-        tau, v_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
-        e_k = 0.5 * masses[-1] * v_peak**2 / ke_in
-        t_peak = (events[K.EV_KE_STEP] - 1) * dt + tau
-    if events[K.EV_F_FOUND] > 0:
-        b = K.EV_F_BRACKET
-        tau, u_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt)
-        f_out = k_tail * u_peak ** (n_exp - 1.0)
-        t_f = (events[K.EV_F_STEP] - 1) * dt + tau
-    return e_k, t_peak, f_out, t_f
 
 
 def _series(spec, chain, interval, rows, rec_u, rec_v, rec_f, rec_pe) -> dict:
