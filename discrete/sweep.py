@@ -40,6 +40,7 @@ from pathlib import Path
 
 from taperchain.errors import SceneError
 from taperchain.output import atomic_write_text
+from taperchain.progress import Progress
 from taperchain.scene import SCHEMA, Scene, build_scene, load_scene, parse_value
 
 from .batch import W, ChainSetup, prepare_kernel, setup_of, solve_batch
@@ -319,31 +320,6 @@ def _jobs(plan: Plan, todo: list[int]) -> list[list[tuple[int, ChainSetup]]]:
     return sorted(jobs, key=cost, reverse=True)
 
 
-class _Progress:
-    """``sweep 1234/2178 [#####-----]  57 %  ETA 3 s`` on stderr."""
-
-    def __init__(self, total: int, done: int, enabled: bool):
-        self.total, self.start_done, self.enabled = total, done, enabled
-        self.start = time.monotonic()
-        self.update(done)
-
-    def update(self, done: int) -> None:
-        if not self.enabled:
-            return
-        fraction = done / max(self.total, 1)
-        ran = done - self.start_done
-        elapsed = time.monotonic() - self.start
-        eta = elapsed / ran * (self.total - done) if ran > 0 else float("nan")
-        bar = "#" * int(30 * fraction)
-        eta_text = "?" if math.isnan(eta) else f"{eta:.0f} s"
-        sys.stderr.write(f"\rsweep {done}/{self.total} [{bar:<30}] {100 * fraction:3.0f} %  ETA {eta_text}   ")
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-
-
 def _executor(workers: int, mpi: bool):
     if mpi:
         from mpi4py.futures import MPIPoolExecutor
@@ -411,7 +387,8 @@ def run_sweep(base: Scene, axes: list[tuple[str, list]], out_path: str | Path, *
         kinds.setdefault(job[0][1].group[1:], job[0][1])
     for setup in kinds.values():
         prepare_kernel(setup)  # compile (or load) once here: forked workers inherit it
-    bar = _Progress(len(plan.scenes), len(done), progress)
+    bar = Progress("sweep", force=progress, quiet_s=0.0, start_done=len(done))
+    bar(len(done), len(plan.scenes))
     stats = {"grain_steps": 0, "lane_steps": 0, "kernel_s": 0.0}
     fd = os.open(out, os.O_WRONLY | os.O_APPEND)
     try:
@@ -425,7 +402,7 @@ def run_sweep(base: Scene, axes: list[tuple[str, list]], out_path: str | Path, *
             stats["grain_steps"] += timing.grain_steps
             stats["lane_steps"] += timing.lane_steps
             stats["kernel_s"] += timing.kernel_s
-            bar.update(len(done))
+            bar(len(done), len(plan.scenes))
 
         if workers == 1 and not mpi or len(jobs) <= 1:
             for job in jobs:

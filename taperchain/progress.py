@@ -9,11 +9,12 @@ class Progress:
     """Call with (done, total); prints at most every ``every_s`` seconds.
 
     Silent unless stderr is a TTY or ``force`` is set, and silent for runs
-    that finish within ``quiet_s`` seconds.
+    that finish within ``quiet_s`` seconds. ``start_done`` is work already
+    done before this run (a resumed sweep): the ETA counts only this run's rate.
     """
 
     def __init__(self, label: str, *, force: bool = False, every_s: float = 0.5, quiet_s: float = 1.0,
-                 stream=None):
+                 start_done: float = 0.0, stream=None):
         self.label = label
         self.stream = stream or sys.stderr
         self.enabled = force or self.stream.isatty()
@@ -22,6 +23,7 @@ class Progress:
         self.start = time.monotonic()
         self.last = 0.0
         self.shown = False
+        self.start_done = start_done
 
     def __call__(self, done: float, total: float) -> None:
         if not self.enabled or total <= 0:
@@ -32,9 +34,11 @@ class Progress:
             return
         self.last = now
         frac = min(done / total, 1.0)
-        eta = elapsed * (1 - frac) / frac if frac > 0 else float("inf")
+        ran = done - self.start_done
+        eta = f"{elapsed / ran * (total - done):6.1f} s" if ran > 0 else "     ?  "
         bar = "#" * int(30 * frac)
-        self.stream.write(f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}%  {elapsed:6.1f} s  ETA {eta:6.1f} s")
+        self.stream.write(f"\r{self.label} {done:g}/{total:g} [{bar:<30}] {100 * frac:5.1f}%  "
+                          f"{elapsed:6.1f} s  ETA {eta}")
         self.stream.flush()
         self.shown = True
 
