@@ -51,7 +51,7 @@ log = logging.getLogger(__name__)
 TABLE_KEYS = (
     "chain.kind", "chain.grains", "chain.taper", "chain.interstitial", "chain.head_radius_mm",
     "chain.material", "impact.velocity_m_s", "impact.end", "walls.head", "walls.tail",
-    "contact.exponent", "contact.restitution", "run.integrator", "run.timestep_us",
+    "contact.exponent", "contact.restitution", "contact.unloading_switch", "run.integrator", "run.timestep_us",
     "run.contact_time_fraction", "run.duration_us",
 )
 OBSERVABLES = ("E_K", "F_out_kN", "t_peak_us", "t_F_out_us", "KE_in_J", "dt_us", "steps")
