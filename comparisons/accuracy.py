@@ -1,6 +1,6 @@
 """``taperchain accuracy``: error against cost for every solver knob.
 
-    taperchain accuracy [--part discrete] [--quick] [--out DIR]
+    taperchain accuracy [--part discrete|meshes] [--quick] [--out DIR]
 
 Question: how accurate are E_K, F_out and the energy balance for a given time
 step or tolerance, and which integrator reaches a given accuracy cheapest?
@@ -99,8 +99,32 @@ def discrete_part(stage: Path, *, quick: bool) -> str:
     return text
 
 
-#: name → function(stage, quick=...) -> report text. FEM/mesh parts are added here.
-PARTS = {"discrete": discrete_part}
+def meshes_part(stage: Path, *, quick: bool) -> str:
+    """Mesh accuracy against meshing cost (meshes/study.py) on the default scene, 2-D.
+
+    The mesh knobs are h_contact and h_bulk: sphere volume error, elements
+    across the expected Hertz contact radius and meshing time for each.
+    ``quick`` uses a 3-grain chain.
+    """
+    from meshes.sizing import plan_mesh
+    from meshes.study import run_study
+    from taperchain.scene import chain_of, load_scene
+
+    scene = load_scene(overrides=["chain.grains=3"] if quick else [])
+    chain = chain_of(scene)
+    rows = run_study(scene, chain, plan_mesh(scene, chain), stage / "meshes")
+    lines = ["# Meshes: accuracy against cost" + (" (quick)" if quick else ""), "",
+             "| h_contact × | h_bulk × | cells | volume error | elements across a | meshing s |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['contact_scale']:g} | {r['bulk_scale']:g} | {r['cells']} | {r['volume_error_max']:.2e} | "
+                     f"{r['across_min']:.1f} | {r['mesh_s']:.2f} |")
+    text = "\n".join(lines) + "\n"
+    atomic_write_text(stage / "accuracy_meshes.txt", text)
+    return text
+
+
+#: name → function(stage, quick=...) -> report text. The FEM part joins here (Debian 13).
+PARTS = {"discrete": discrete_part, "meshes": meshes_part}
 
 
 def add_arguments(parser) -> None:
