@@ -159,3 +159,19 @@ def test_resume_after_sigkill_loses_nothing_and_duplicates_nothing(tmp_path):
     assert points == list(range(23 * 6 * 2))           # none lost, none twice, grid order
     assert killed.read_text() == clean.read_text()      # bit for bit the clean run
     assert json.loads((tmp_path / "killed.json").read_text())["complete"]
+
+
+def test_sweep_over_mpi_ranks_equals_serial(tmp_path):
+    # the same engine dolfinx uses: mpi4py.futures workers on MPI ranks (openmpi from setup.sh)
+    import json
+    import subprocess
+    import sys
+
+    grid = ["--grid", "chain.grains=3:6", "--grid", "chain.taper=0:0.1:0.05"]
+    mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", "2"]
+    subprocess.run(mpirun + [sys.executable, "-m", "mpi4py.futures", "-m", "taperchain.cli", "sweep", *grid,
+                             "--out", str(tmp_path / "mpi.csv")], check=True, capture_output=True, timeout=300)
+    subprocess.run([sys.executable, "-m", "taperchain.cli", "sweep", *grid, "--workers", "1",
+                    "--out", str(tmp_path / "serial.csv")], check=True, capture_output=True, timeout=300)
+    assert (tmp_path / "mpi.csv").read_bytes() == (tmp_path / "serial.csv").read_bytes()
+    assert json.loads((tmp_path / "mpi.json").read_text())["last_run"]["workers"] == "mpi"
