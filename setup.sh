@@ -25,10 +25,18 @@ fi
 
 export DEBIAN_FRONTEND=noninteractive
 APT_BASE=(python3-venv python3-pip python3-numpy python3-scipy python3-matplotlib python3-mpi4py
-          openmpi-bin g++ libglu1-mesa libxcursor1 libxft2 libxinerama1 libxrender1 libosmesa6 libegl1 libgl1)
+          openmpi-bin g++)
+# run-time libraries of the gmsh and VTK wheels (offscreen rendering: OSMesa or EGL);
+# installed where the release has them (names differ between Debian releases)
+APT_RENDER=(libglu1-mesa libxcursor1 libxft2 libxinerama1 libxrender1 libosmesa6 libegl1 libgl1)
 echo "setup: apt packages"
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq "${APT_BASE[@]}" >/dev/null
+render=()
+for pkg in "${APT_RENDER[@]}"; do
+    if apt-cache show "$pkg" >/dev/null 2>&1; then render+=("$pkg"); else echo "setup: no $pkg in this release (skipped)"; fi
+done
+[ ${#render[@]} -eq 0 ] || $SUDO apt-get install -y -qq "${render[@]}" >/dev/null
 
 # ---- FEM stack: python3-dolfinx >= 0.9 only (Debian 13) ----
 fem_msg=""
