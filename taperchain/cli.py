@@ -37,7 +37,7 @@ def add_scene_arguments(parser: argparse.ArgumentParser, *, scene_optional: bool
 def build_parser(argv_command: str | None = None) -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="taperchain", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="taperchain", description="Impulses in tapered granular chains: discrete Hertz chain, meshes, figures, accuracy studies.")
     parser.add_argument("--version", action="version", version=f"taperchain {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress and details")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -52,10 +52,9 @@ def build_parser(argv_command: str | None = None) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv:  # plain `taperchain` runs the built-in default scene
+        argv = ["run"]
     command = next((a for a in argv if a in COMMANDS), None)
-    if not argv or command is None and not any(a in ("-h", "--help", "--version") for a in argv):
-        argv = argv + ["run"] if not argv else argv
-        command = "run" if argv == ["run"] else command
     parser = build_parser(command)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
