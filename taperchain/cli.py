@@ -23,6 +23,7 @@ COMMANDS = {
     "accuracy": ("comparisons.accuracy", "accuracy versus wall time of every solver knob"),
     "bench": ("discrete.bench", "speed benchmark of the discrete solver"),
     "mesh": ("meshes.command", "gmsh model of a scene's chain (axisymmetric or 3-D)"),
+    "compare": ("comparisons.head_velocity", "head-particle velocity of two runs: RMS difference (seed Fig. 4.4)"),
 }
 
 
