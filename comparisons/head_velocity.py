@@ -48,7 +48,8 @@ def rms_difference(t_a, v_a, t_b, v_b, *, window_us: float, v0_m_s: float) -> fl
     inside = t_a <= window_us + 1e-12
     t = t_a[inside]
     diff = v_a[inside] - np.interp(t, t_b, v_b)
-    mean_square = np.trapz(diff**2, t) / (t[-1] - t[0])
+    square = diff**2
+    mean_square = np.sum(0.5 * (square[1:] + square[:-1]) * np.diff(t)) / (t[-1] - t[0])
     return float(np.sqrt(mean_square) / v0_m_s)
 
 
