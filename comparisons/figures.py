@@ -117,21 +117,24 @@ def main(args) -> int:
     ids = selected_ids(args.only)
     ctx = Context(reduced=bool(args.reduced))
     report = []
-    with staged_directory(Path(args.out)) as stage:
-        for figure_id in ids:
-            start = time.perf_counter()
-            result = make_figure(figure_id, ctx)
-            stem = file_stem(figure_id)
-            result.figure.suptitle(f"Fig. {figure_id}: {FIGURES[figure_id][2]}", fontsize="medium")
+    # each figure's files land together as soon as it is done: a long run that
+    # is stopped keeps the figures it finished (bad ids fail before any is made)
+    for figure_id in ids:
+        start = time.perf_counter()
+        result = make_figure(figure_id, ctx)
+        stem = file_stem(figure_id)
+        result.figure.suptitle(f"Fig. {figure_id}: {FIGURES[figure_id][2]}", fontsize="medium")
+        with staged_directory(Path(args.out)) as stage:
             result.figure.savefig(stage / f"{stem}.png", dpi=110)
             result.figure.savefig(stage / f"{stem}.pdf")
             for name, columns in result.tables.items():
                 write_csv(stage / (f"{stem}.csv" if not name else f"{stem}_{name}.csv"), columns)
-            lines = format_coefficients(figure_id, result)
-            seconds = time.perf_counter() - start
-            lines.append(f"Fig. {figure_id:5s} done in {seconds:.1f} s")
-            for line in lines:
-                print(line, flush=True)
-            report += lines
+        lines = format_coefficients(figure_id, result)
+        seconds = time.perf_counter() - start
+        lines.append(f"Fig. {figure_id:5s} done in {seconds:.1f} s")
+        for line in lines:
+            print(line, flush=True)
+        report += lines
+    with staged_directory(Path(args.out)) as stage:
         atomic_write_text(stage / "coefficients.txt", "\n".join(report) + "\n")
     return 0
