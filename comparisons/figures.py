@@ -6,9 +6,10 @@ Every figure id of :data:`FIGURES` (the seed's numbering) maps to a function
 in :mod:`comparisons.seedfigs`; each writes ``fig<id>.png``, ``fig<id>.pdf``
 and its data ``fig<id>.csv`` (plus ``fig<id>_<table>.csv`` where a figure has
 more than one table) into DIR, and the fitted or measured coefficients are
-printed next to the seed's (``coefficients.txt`` in DIR keeps them). Files
-appear only when every requested figure succeeded
-(:func:`taperchain.output.staged_directory`). ``--reduced`` runs small grids
+printed next to the seed's (``coefficients.txt`` in DIR keeps them). Each
+figure's files appear together as soon as it is done
+(:func:`taperchain.output.staged_directory`), so a stopped run keeps the
+figures it finished; unknown ids are refused before anything runs. ``--reduced`` runs small grids
 and short runs (seconds per figure; used by the tests); docs/figures.md lists
 what each figure shows and what it uses.
 """
@@ -58,6 +59,7 @@ FIGURES: dict[str, tuple[str, str, str]] = {
     "3.2": ("ch3", "hard_sphere_decorated", "hard-sphere E_K of the decorated chain (eq. 3.25)"),
     "3.3": ("ch3", "decorated_surfaces", "numerical E_K of the decorated chain"),
     "3.4": ("ch3", "decorated_snapshot_52", "KE per grain of DTCs at t = 52 µs"),
+    "4.4": ("ch4", "boundary_mismatch", "head velocity, N = 5, q = 0.07: walls versus free ends (discrete)"),
 }
 FIGURES.update({f"D.{k}": ("ch3", f"decorated_snapshot_d{k}", f"KE per grain of DTCs at t = {10 * k} µs")
                 for k in range(1, 11)})

@@ -46,7 +46,7 @@ def test_every_registered_figure_resolves():
         assert callable(getattr(importlib.import_module(f"comparisons.seedfigs.{module}"), function)), figure_id
 
 
-@pytest.mark.parametrize("figure_id", ["1.8", "2.2"])
+@pytest.mark.parametrize("figure_id", ["1.8", "2.2", "4.4"])
 def test_single_figures(tmp_path, figure_id):
     out = tmp_path / figure_id
     assert main(["figures", "--reduced", "--out", str(out), "--only", figure_id]) == 0
