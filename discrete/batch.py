@@ -231,6 +231,25 @@ def _contact(S, r, d, l, kind, m_exp, lossy, located, floor):
 
 
 @numba.njit(inline="always")
+def _drift(S, q, r, l, hs, hh, hk):
+    """Drift and first half kick of grain row ``q`` (step sizes in row ``r``); returns its new u."""
+    an = S[q + _A + l]
+    u1 = S[q + _U + l] + (S[r + hs + l] * S[q + _V + l] + S[r + hh + l] * an)
+    S[q + _U + l] = u1
+    S[q + _V + l] += S[r + hk + l] * an
+    return u1
+
+
+@numba.njit(inline="always")
+def _kick(S, r, q, l, hk, f):
+    """Grain row ``r``: a = (F_left − F_right)/m with F_right = f, second half kick; f becomes row q's F_left."""
+    acc = (S[r + _FL + l] - f) * S[r + _M + l]
+    S[r + _A + l] = acc
+    S[r + _V + l] += S[r + hk + l] * acc
+    S[q + _FL + l] = f
+
+
+@numba.njit(inline="always")
 def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, width):
     """One Verlet (sub)step of the W chains of the block at ``S[base:]``.
 
@@ -259,10 +278,7 @@ def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, widt
             fixes = 0
             for lane in range(width):
                 l = np.uint64(lane)
-                an = S[q + _A + l]
-                u1 = S[q + _U + l] + (S[r + hs + l] * S[q + _V + l] + S[r + hh + l] * an)
-                S[q + _U + l] = u1
-                S[q + _V + l] += S[r + hk + l] * an
+                u1 = _drift(S, q, r, l, hs, hh, hk)
                 d = S[r + _U + l] - u1
                 dd = d if d > floor else 0.0
                 S[r + _D + l] = dd
@@ -273,10 +289,7 @@ def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, widt
                 for lane in range(width):
                     l = np.uint64(lane)
                     f = _contact(S, r, S[r + _D + l], l, kind, m_exp, lossy, located, floor)
-                    acc = (S[r + _FL + l] - f) * S[r + _M + l]
-                    S[r + _A + l] = acc
-                    S[r + _V + l] += S[r + hk + l] * acc
-                    S[q + _FL + l] = f
+                    _kick(S, r, q, l, hk, f)
             else:
                 for lane in range(width):
                     l = np.uint64(lane)
@@ -288,23 +301,14 @@ def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, widt
                     S[r + _P2 + l] = p1
                     S[r + _PHI + l] = new
                     S[r + _P + l] = dd
-                    acc = (S[r + _FL + l] - f) * S[r + _M + l]
-                    S[r + _A + l] = acc
-                    S[r + _V + l] += S[r + hk + l] * acc
-                    S[q + _FL + l] = f
+                    _kick(S, r, q, l, hk, f)
             r = q
             continue
         for lane in range(width):
             l = np.uint64(lane)
-            an = S[q + _A + l]
-            u1 = S[q + _U + l] + (S[r + hs + l] * S[q + _V + l] + S[r + hh + l] * an)
-            S[q + _U + l] = u1
-            S[q + _V + l] += S[r + hk + l] * an
+            u1 = _drift(S, q, r, l, hs, hh, hk)
             f = _contact(S, r, S[r + _U + l] - u1, l, kind, m_exp, lossy, located, floor)
-            acc = (S[r + _FL + l] - f) * S[r + _M + l]
-            S[r + _A + l] = acc
-            S[r + _V + l] += S[r + hk + l] * acc
-            S[q + _FL + l] = f
+            _kick(S, r, q, l, hk, f)
         r = q
     if front == n - 1:
         for lane in range(width):
