@@ -12,6 +12,10 @@ where the steps happen to fall:
 - tail speed v(t) with dv/dt = a: KE_out = ½·m·v² at the zero of a;
 - tail-wall overlap u(t) with du/dt = v: F_out = k_tail·u_max^(n−1).
 
+Without a tail wall the tail grain separates and flies off: its kinetic
+energy stops growing when its last contact opens (m·v·a reaches 0), and
+that plateau is KE_out; F_out is then undefined (None).
+
 A peak counts only when the tail grain's kinetic energy exceeds
 ``PEAK_THRESHOLD``·KE_in, so round-off-level motion ahead of the pulse is
 never taken for the pulse.
