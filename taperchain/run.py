@@ -21,6 +21,7 @@ def add_arguments(parser) -> None:
     add_scene_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     parser.add_argument("--out", metavar="DIR", help="write the scene's series (CSV + NPZ) and summary to DIR")
+    parser.add_argument("--plot", action="store_true", help="with --out: also overview.png of the recorded series")
 
 
 def write_series(directory: Path, result) -> list[str]:
@@ -71,6 +72,8 @@ def scene_toml(scene) -> str:
 
 
 def main(args) -> int:
+    if args.plot and args.out is None:
+        raise SceneError("--plot", "needs --out DIR to write overview.png into")
     scene = load_scene(args.scene, args.overrides)
     if scene.solver.kind == "fem":
         from fem import unavailable_reason
@@ -95,7 +98,13 @@ def main(args) -> int:
             files = write_series(stage, result)
             atomic_write_text(stage / "summary.json", json.dumps(summary, indent=2) + "\n")
             atomic_write_text(stage / "scene.toml", scene_toml(scene))
-        summary["files"] = files + ["summary.json", "scene.toml"]
+            files += ["summary.json", "scene.toml"]
+            if args.plot:
+                from .overview import plot_overview
+
+                plot_overview(result, stage / "overview.png")
+                files.append("overview.png")
+        summary["files"] = files
     if args.json:
         print(json.dumps(summary))
     else:

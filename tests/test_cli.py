@@ -72,6 +72,11 @@ def test_bad_input_is_one_line_exit_2_no_output(capsys, tmp_path, argv, key, phr
     assert list(tmp_path.iterdir()) == []   # no staging folder left either
 
 
+def test_plot_needs_an_output_directory(capsys):
+    code, _, err = cli(capsys, "run", "--plot")
+    assert code == 2 and "--plot" in err and len(err.strip().splitlines()) == 1
+
+
 def test_bad_scene_file(capsys, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[chain]\ngrains = \n")
@@ -114,9 +119,10 @@ def test_json_summary_has_the_promised_fields(capsys):
 
 def test_out_writes_series_with_units(capsys, tmp_path):
     scene = ROOT / "scenes" / "lossy_sic.toml"
-    code, out, _ = cli(capsys, "run", str(scene), "--out", str(tmp_path / "o"), "--json")
+    code, out, _ = cli(capsys, "run", str(scene), "--out", str(tmp_path / "o"), "--json", "--plot")
     assert code == 0
     files = {p.name for p in (tmp_path / "o").iterdir()}
+    assert (tmp_path / "o" / "overview.png").stat().st_size > 20_000   # four panels: head v, KE, energy, force
     assert {"head_velocity.csv", "kinetic_energy.csv", "contact_forces.csv", "energy.csv",
             "series.npz", "summary.json", "scene.toml"} <= files
     assert "positions.csv" not in files            # not asked for, not written
