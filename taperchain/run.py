@@ -125,6 +125,10 @@ def _print_human(s: dict, scene) -> None:
           f"{scene.impact.velocity_m_s:g} m/s into the {scene.impact.end} end")
     print(f"  E_K      = {fmt(s['E_K'], '.6f')}   (tail KE first peak / KE_in, at {fmt(s['t_peak_us'], '.3f')} µs)")
     print(f"  F_out    = {fmt(s['F_out_kN'], '.5g')} kN (first peak on the tail wall, at {fmt(s['t_F_out_us'], '.3f')} µs)")
-    print(f"  KE_in    = {s['KE_in_J']:.6g} J;  energy error = {fmt(s['energy_error'], '.2e')}")
+    if s["energy_error"] is not None:
+        balance = f"energy error = {s['energy_error']:.2e}"
+    else:  # lossy: what restitution has taken by the end of the run
+        balance = f"energy left at {s['t_end_us']:.4g} µs = {100 * s['energy_final_J'] / s['KE_in_J']:.2f} % of KE_in"
+    print(f"  KE_in    = {s['KE_in_J']:.6g} J;  {balance}")
     print(f"  {s['steps']} steps of {s['dt_us']:.4g} µs, {s['kernel_s'] * 1e3:.2f} ms in the kernel "
           f"({s['ns_per_grain_step']:.2f} ns per grain-step)")
