@@ -159,6 +159,17 @@ def scipy_row(scene: Scene, *, repeats: int) -> dict:
                   "scipy_s": scipy_s, "nfev": trials[0]["nfev"], "ratio": scipy_s / ours_s}
 
 
+def batch_row(*, chains: int, repeats: int) -> dict:
+    """The batched kernel (discrete/batch.py) on ``chains`` N = 20 chains, q = 0 … 0.1, to their first peaks."""
+    from .batch import prepare_kernel, setup_of, solve_batch
+
+    base = load_scene(overrides=SCENE)
+    setups = [setup_of(base.replace(**{"chain.taper": 0.1 * i / max(chains - 1, 1)})) for i in range(chains)]
+    prepare_kernel(setups[0])
+    best = min((solve_batch(setups)[1] for _ in range(repeats)), key=lambda t: t.ns_per_grain_step)
+    return {"chains": chains, "grain_steps": best.grain_steps, "ns": best.ns_per_grain_step}
+
+
 def run_bench(*, quick: bool = False) -> dict:
     """Everything ``taperchain bench`` reports, as a dict."""
     duration_us, repeats = (500.0, 2) if quick else (2000.0, 5)
@@ -172,7 +183,8 @@ def run_bench(*, quick: bool = False) -> dict:
     # the seed's unloading switch, so that both programs integrate the same scheme
     lossy = scene.replace(**{"contact.restitution": LOSSY_OMEGA, "contact.unloading_switch": "seed"})
     rows = [speed_row(exe, s, steps=steps, repeats=repeats) for s in (scene, lossy)]
-    return {"speed": rows, "scipy": scipy_row(scene, repeats=repeats), "duration_us": duration_us}
+    return {"speed": rows, "batch": batch_row(chains=32 if quick else 128, repeats=repeats),
+            "scipy": scipy_row(scene, repeats=repeats), "duration_us": duration_us}
 
 
 def format_report(result: dict) -> str:
@@ -183,6 +195,11 @@ def format_report(result: dict) -> str:
         cpp = f"{r['cpp_ns']:10.3f} {r['ratio']:8.1f}×" if "cpp_ns" in r else f"{'n/a':>10} {'':>9}"
         dek = f"{r['dE_K']:14.1e}" if r.get("dE_K") is not None else f"{'n/a':>14}"
         lines.append(f"{r['omega']:5.2f} {r['ours_ns']:11.3f} {cpp} {r['ours_E_K']:19.15f} {dek}")
+    b = result["batch"]
+    cpp = result["speed"][0].get("cpp_ns")
+    ratio = f", {cpp / b['ns']:.1f}× faster than the C++ per grain-step" if cpp else ""
+    lines.append(f"batched kernel (discrete/batch.py), {b['chains']} chains N = 20, q = 0 … 0.1, auto dt, "
+                 f"to the first peaks: {b['ns']:.3f} ns/gs{ratio}")
     s = result["scipy"]
     lines.append(f"scipy DOP853 at matched E_K accuracy (reference: DOP853 rtol={REFERENCE_RTOL:g}, "
                  f"E_K = {s['reference_E_K']:.12f}):")
