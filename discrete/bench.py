@@ -28,16 +28,12 @@ import subprocess
 import time
 from pathlib import Path
 
-import numpy as np
-
 from taperchain.errors import UnavailableError
 from taperchain.scene import Scene, chain_of, load_scene
 
-from .restitution import new_history
-
 from . import kernel as K
-from .observables import PEAK_THRESHOLD, hermite_extremum
-from .solver import kernel_spec, solve
+from .observables import refine_peaks
+from .solver import initial_state, kernel_spec, solve
 
 log = logging.getLogger(__name__)
 
@@ -84,30 +80,17 @@ def time_kernel(scene: Scene, *, dt_us: float, steps: int) -> dict:
     chain = chain_of(scene)
     spec = dataclasses.replace(kernel_spec(scene, recording=False), stop_at_peaks=False)
     integrate, accelerations = K.build_kernel(spec)
-    n, n_exp = chain.grains, scene.contact.exponent
-    v0 = scene.impact.velocity_m_s / 1000.0
-    masses = chain.masses_mg
-    u, v, acc = np.zeros(n), np.zeros(n), np.zeros(n)
-    v[0] = v0
-    k = n_exp * chain.pair_strengths
-    k_head, k_tail = n_exp * chain.wall_strength("head"), n_exp * chain.wall_strength("tail")
-    previous, forces = new_history(n + 1), np.zeros(n + 1)
-    keep = 1.0 - scene.contact.restitution
-    ke_in = 0.5 * masses[0] * v0**2
-    events = np.zeros(K.EV_SIZE)
-    events[K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
-    rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, n, 1)
-    args = (k, k_head, k_tail, 1.0 / masses, previous, keep, dt_us)
-    accelerations(u, acc, k, k_head, k_tail, 1.0 / masses, previous, keep, forces)
-    integrate(u, v, acc, *args, 0, steps + 1, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)  # compile
+    st = initial_state(scene, chain)
+    contacts = st.contacts()
+    rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, chain.grains, 1)
+    accelerations(st.u, st.acc, *contacts, st.forces)
+    records = (rec_u, rec_v, rec_f, rec_pe, st.forces, st.events)
+    integrate(st.u, st.v, st.acc, *contacts, dt_us, 0, steps + 1, *records, 0)  # compile
     wall, cpu = time.perf_counter(), time.thread_time()
-    integrate(u, v, acc, *args, steps, steps + 1, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)
+    integrate(st.u, st.v, st.acc, *contacts, dt_us, steps, steps + 1, *records, 0)
     cpu, wall = time.thread_time() - cpu, time.perf_counter() - wall
-    e_k = None
-    if events[K.EV_KE_FOUND] > 0:
-        b = K.EV_KE_BRACKET
-        _, v_peak = hermite_extremum(events[b], events[b + 1], events[b + 2], events[b + 3], dt_us)
-        e_k = 0.5 * masses[-1] * v_peak**2 / ke_in
+    e_k = refine_peaks(st.events, grains=chain.grains, tail_mass_mg=chain.masses_mg[-1], ke_in_J=st.ke_in,
+                       k_tail=st.k_tail, exponent=scene.contact.exponent, dt_us=dt_us)[0]
     return {"cpu_s": cpu, "wall_s": wall, "E_K": e_k}
 
 

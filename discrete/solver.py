@@ -146,6 +146,53 @@ def step_count(scene: Scene, chain: Chain, dt: float) -> int:
     return max(1, int(math.ceil(duration / dt - 1e-9)))
 
 
+@dataclass
+class KernelState:
+    """The arrays a kernel integrates (kernel.py's arguments), at rest but for the head grain.
+
+    u, v, acc (N,) displacement, velocity, acceleration; k (N−1,) and
+    k_head, k_tail the force prefactors n·a; inv_mass (N,); previous (3, N+1)
+    the restitution history (restitution.py); keep = 1 − ω; forces (N+1,);
+    events the first-peak brackets; ke_in the input kinetic energy (J).
+    """
+
+    u: np.ndarray
+    v: np.ndarray
+    acc: np.ndarray
+    k: np.ndarray
+    k_head: float
+    k_tail: float
+    inv_mass: np.ndarray
+    previous: np.ndarray
+    keep: float
+    forces: np.ndarray
+    events: np.ndarray
+    ke_in: float
+
+    def contacts(self) -> tuple:
+        """(k, k_head, k_tail, inv_mass, previous, keep), in the kernels' argument order."""
+        return self.k, self.k_head, self.k_tail, self.inv_mass, self.previous, self.keep
+
+
+def initial_state(scene: Scene, chain: Chain) -> KernelState:
+    """All grains at rest and just touching; the head grain moves at the impact speed (seed §1.3.4)."""
+    grains, n_exp = chain.grains, scene.contact.exponent
+    v0 = scene.impact.velocity_m_s / 1000.0
+    v = np.zeros(grains)
+    v[0] = v0
+    ke_in = 0.5 * chain.masses_mg[0] * v0**2
+    events = np.zeros(K.EV_SIZE)
+    events[K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
+    if grains == 1:  # the head is the tail: its kinetic energy peaks at t = 0
+        events[K.EV_KE_FOUND] = 1.0
+    return KernelState(
+        u=np.zeros(grains), v=v, acc=np.zeros(grains),
+        k=n_exp * chain.pair_strengths, k_head=n_exp * chain.wall_strength("head"),
+        k_tail=n_exp * chain.wall_strength("tail"), inv_mass=1.0 / chain.masses_mg,
+        previous=new_history(grains + 1), keep=1.0 - scene.contact.restitution,
+        forces=np.zeros(grains + 1), events=events, ke_in=ke_in)
+
+
 def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
     """Integrate the scene's chain; ``recording`` keeps the scene's output series."""
     check_supported(scene)
@@ -171,22 +218,9 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
     rows = nsteps // rec_every + 1
     rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, grains, rows)
 
-    u = np.zeros(grains)
-    v = np.zeros(grains)
-    v[0] = v0
-    acc = np.zeros(grains)
-    inv_mass = 1.0 / masses
-    k = n_exp * chain.pair_strengths
-    k_head = n_exp * chain.wall_strength("head")
-    k_tail = n_exp * chain.wall_strength("tail")
-    previous = new_history(grains + 1)
-    keep = 1.0 - scene.contact.restitution
-    forces = np.zeros(grains + 1)
-    ke_in = 0.5 * masses[0] * v0**2
-    events = np.zeros(K.EV_SIZE)
-    events[K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
-    if grains == 1:  # the head is the tail: its kinetic energy peaks at t = 0
-        events[K.EV_KE_FOUND] = 1.0
+    st = initial_state(scene, chain)
+    u, v, acc, forces, events, ke_in = st.u, st.v, st.acc, st.forces, st.events, st.ke_in
+    k, k_head, k_tail, inv_mass, previous, keep = st.contacts()
 
     integrate, accelerations = K.build_kernel(spec)
     accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces)
