@@ -1,63 +1,87 @@
 #!/usr/bin/env bash
-# Set up taperchain on Debian (as root): apt packages, a venv on the system
-# Python with its site packages (so Debian's numpy, scipy, dolfinx are used),
-# and the project installed editable into it. Idempotent; quick when done.
+# Set up taperchain: one self-contained venv (.venv) on Python >= 3.12 with the
+# pinned stack of requirements.lock (DOLFINx 0.11 from PyPI, numba, gmsh,
+# pyvista, ...) and the project installed editable into it. apt is used only
+# for the run-time libraries the wheels load (gmsh's X/GLU libraries, Mesa
+# EGL/GL for offscreen VTK), and only for those missing. Idempotent; quick
+# when done. Fails with a one-line reason if no Python >= 3.12 is found or if
+# DOLFINx does not import afterwards.
 #
-#   bash setup.sh            # everything this machine can have
-#   TAPERCHAIN_REQUIRE_FEM=1 bash setup.sh   # fail (exit 3) without dolfinx >= 0.9
+#   bash setup.sh                       # set up (or check) .venv
+#   TAPERCHAIN_PYTHON=/path/python3.13 bash setup.sh   # choose the interpreter
 #
-# FEM needs python3-dolfinx >= 0.9 (Debian 13). On an older Debian the FEM
-# stack is not installed (an old dolfinx is never built on): set-up says so,
-# records it in .venv/fem-unavailable, and the discrete tools still work.
+# Serves Linux x86_64 with glibc >= 2.34 (the dolfinx-solver-real wheel's
+# platform). Elsewhere use conda-forge's fenics-dolfinx (README.md).
 set -euo pipefail
 cd "$(dirname "$0")"
 HERE=$(pwd)
 VENV="$HERE/.venv"
 STAMP="$VENV/.setup-stamp"
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+LOCK="$HERE/requirements.lock"
 
-need_hash=$(cat setup.sh pyproject.toml | sha256sum | cut -c1-16)
-if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$need_hash" ] && "$VENV/bin/python" -c "import discrete, numba" 2>/dev/null; then
+fail() { echo "setup: error: $*" >&2; exit 1; }
+
+need_hash=$(cat setup.sh requirements.lock pyproject.toml | sha256sum | cut -c1-16)
+if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$need_hash" ] \
+   && "$VENV/bin/python" -c "import dolfinx_solver, dolfinx, discrete, numba" 2>/dev/null; then
     echo "setup: already done ($VENV)"
     exit 0
 fi
 
-export DEBIAN_FRONTEND=noninteractive
-APT_BASE=(python3-venv python3-pip python3-numpy python3-scipy python3-matplotlib python3-mpi4py
-          openmpi-bin g++)
-# run-time libraries of the gmsh and VTK wheels (offscreen rendering: OSMesa or EGL);
-# installed where the release has them (names differ between Debian releases)
-APT_RENDER=(libglu1-mesa libxcursor1 libxft2 libxinerama1 libxrender1 libosmesa6 libegl1 libgl1)
-echo "setup: apt packages"
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq "${APT_BASE[@]}" >/dev/null
-render=()
-for pkg in "${APT_RENDER[@]}"; do
-    if apt-cache show "$pkg" >/dev/null 2>&1; then render+=("$pkg"); else echo "setup: no $pkg in this release (skipped)"; fi
+# ---- run-time libraries of the wheels (Debian package names) ----
+APT_RUNTIME=(libglu1-mesa libgl1 libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri libgomp1
+             libx11-6 libxext6 libxfixes3 libxrender1 libxcursor1 libxft2 libxinerama1 libfontconfig1)
+missing=()
+for pkg in "${APT_RUNTIME[@]}"; do
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
-[ ${#render[@]} -eq 0 ] || $SUDO apt-get install -y -qq "${render[@]}" >/dev/null
-
-# ---- FEM stack: python3-dolfinx >= 0.9 only (Debian 13) ----
-fem_msg=""
-cand=$(apt-cache policy python3-dolfinx 2>/dev/null | awk '/Candidate:/ {print $2}')
-ver=$(echo "${cand:-none}" | sed -E 's/^[0-9]+://; s/[-+~].*$//')
-if [ -n "$cand" ] && [ "$cand" != "(none)" ] && dpkg --compare-versions "$ver" ge 0.9; then
-    echo "setup: python3-dolfinx $cand"
-    $SUDO apt-get install -y -qq python3-dolfinx >/dev/null
-else
-    fem_msg="FEM unavailable: this machine is Debian $(cat /etc/debian_version 2>/dev/null || echo '?') and apt offers python3-dolfinx ${cand:-none} (< 0.9); taperchain needs dolfinx 0.9 (Debian 13) and does not build on an older one. Discrete tools are installed; FEM work is blocked."
-    echo "setup: $fem_msg" >&2
-    if [ "${TAPERCHAIN_REQUIRE_FEM:-0}" = "1" ]; then exit 3; fi
+if [ ${#missing[@]} -gt 0 ]; then
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    echo "setup: apt packages ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    $SUDO apt-get update -qq
+    $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-echo "setup: venv $VENV"
-[ -x "$VENV/bin/python" ] || /usr/bin/python3 -m venv --system-site-packages "$VENV"
-# Keep Debian's numpy (dolfinx is built against it): pin it for pip.
-"$VENV/bin/python" -c "import numpy; print('numpy==' + numpy.__version__)" > "$VENV/constraints.txt"
-PIP=("$VENV/bin/python" -m pip install -q --disable-pip-version-check -c "$VENV/constraints.txt")
-"${PIP[@]}" "numba>=0.57" "pytest>=7" "gmsh>=4.11" "meshio>=5.3" "vtk>=9.4" "pyvista>=0.46"
-"${PIP[@]}" --no-deps --config-settings editable_mode=compat -e "$HERE"
-if [ -n "$fem_msg" ]; then echo "$fem_msg" > "$VENV/fem-unavailable"; else rm -f "$VENV/fem-unavailable"; fi
+# ---- a Python >= 3.12 that really runs (pyenv shims on PATH may not) ----
+works() { "$@" -c 'import sys, venv; sys.exit(0 if sys.version_info >= (3, 12) else 1)' >/dev/null 2>&1; }
+find_python() {
+    local c
+    if [ -n "${TAPERCHAIN_PYTHON:-}" ]; then
+        works "$TAPERCHAIN_PYTHON" && { echo "$TAPERCHAIN_PYTHON"; return; }
+        fail "TAPERCHAIN_PYTHON=$TAPERCHAIN_PYTHON is not a working Python >= 3.12"
+    fi
+    if command -v pyenv >/dev/null 2>&1; then
+        local root
+        root=$(pyenv root 2>/dev/null || true)
+        for c in $(ls -d "$root"/versions/3.1[2-9]*/bin/python3 2>/dev/null | sort -V); do
+            works "$c" && { echo "$c"; return; }
+        done
+    fi
+    for c in python3.13 python3.12 python3 /usr/bin/python3; do
+        if command -v "$c" >/dev/null 2>&1 && works "$c"; then command -v "$c"; return; fi
+    done
+    fail "no Python >= 3.12 found (tried pyenv's versions, python3.13, python3.12, python3); set TAPERCHAIN_PYTHON"
+}
+
+if [ -x "$VENV/bin/python" ] && ! works "$VENV/bin/python"; then
+    echo "setup: $VENV is not a Python >= 3.12 venv: making it again"
+    rm -rf "$VENV"
+fi
+if [ ! -x "$VENV/bin/python" ]; then
+    PY=$(find_python)
+    echo "setup: venv $VENV from $PY ($("$PY" -c 'import sys; print(sys.version.split()[0])'))"
+    "$PY" -m venv "$VENV"
+fi
+
+echo "setup: pip install -r requirements.lock"
+PIP=("$VENV/bin/python" -m pip install -q --disable-pip-version-check)
+"${PIP[@]}" -r "$LOCK"
+"${PIP[@]}" --no-deps --no-build-isolation --config-settings editable_mode=compat -e "$HERE"
+
+why=$("$VENV/bin/python" -c "import dolfinx_solver, dolfinx, basix, ufl; import dolfinx.fem.petsc; print(dolfinx.__version__)" 2>&1) \
+    || fail "DOLFINx does not import in $VENV: $(echo "$why" | tail -n 1)"
+echo "setup: DOLFINx $why, $("$VENV/bin/python" --version), MPI: $VENV/bin/mpiexec"
 echo "$need_hash" > "$STAMP"
 echo "setup: done"

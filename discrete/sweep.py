@@ -206,7 +206,7 @@ def plan_sweep(base: Scene, axes: list[tuple[str, list]], *, seed_materials: boo
 def _format_line(fields: list) -> str:
     """One CSV line (no newline) ending in the CRC-32 of everything before it."""
     buffer = io.StringIO()
-    csv.writer(buffer, lineterminator="").writerow(["" if f is None else (repr(f) if isinstance(f, float) else f)
+    csv.writer(buffer, lineterminator="").writerow(["" if f is None else (repr(float(f)) if isinstance(f, float) else f)
                                                     for f in fields])
     body = buffer.getvalue()
     return f"{body},{zlib.crc32(body.encode()):08x}"

@@ -162,13 +162,14 @@ def test_resume_after_sigkill_loses_nothing_and_duplicates_nothing(tmp_path):
 
 
 def test_sweep_over_mpi_ranks_equals_serial(tmp_path):
-    # the same engine dolfinx uses: mpi4py.futures workers on MPI ranks (openmpi from setup.sh)
+    # the same engine the FEM uses: mpi4py.futures workers on ranks of the venv's MPICH
     import json
     import subprocess
     import sys
+    from pathlib import Path
 
     grid = ["--grid", "chain.grains=3:6", "--grid", "chain.taper=0:0.1:0.05"]
-    mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", "2"]
+    mpirun = [str(Path(sys.executable).with_name("mpiexec")), "-n", "2"]
     subprocess.run(mpirun + [sys.executable, "-m", "mpi4py.futures", "-m", "taperchain.cli", "sweep", *grid,
                              "--out", str(tmp_path / "mpi.csv")], check=True, capture_output=True, timeout=300)
     subprocess.run([sys.executable, "-m", "taperchain.cli", "sweep", *grid, "--workers", "1",
