@@ -3,9 +3,9 @@
 Three panels: the whole chain coloured by body, the first grain–grain
 contact (3 patch radii across: the graded region) and its pole (4 expected
 contact radii across: the ~10 elements per contact radius).
-With no X display the render window is VTK's OSMesa one
-(``VTK_DEFAULT_OPENGL_WINDOW=vtkOSOpenGLRenderWindow``, software OpenGL
-bundled in the vtk 9.7 wheel): no display, no GPU needed.
+With no X display the render window is VTK's EGL one
+(``VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow``, Mesa's software EGL from
+Debian's libegl-mesa0): no display, no GPU needed.
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ VTK_CELL = {"triangle": 5, "tetra": 10}
 def _pyvista():
     """pyvista, set up for offscreen rendering (imported lazily: it pulls in VTK)."""
     if not os.environ.get("DISPLAY"):
-        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista
 
     pyvista.OFF_SCREEN = True
