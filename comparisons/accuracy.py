@@ -106,13 +106,13 @@ def meshes_part(stage: Path, *, quick: bool) -> str:
     across the expected Hertz contact radius and meshing time for each.
     ``quick`` uses a 3-grain chain.
     """
-    from meshes.sizing import plan_mesh
+    from meshes.sizing import MeshRequest, plan_mesh
     from meshes.study import run_study
-    from taperchain.scene import chain_of, load_scene
+    from taperchain.model.scene import load_scene
 
     scene = load_scene(overrides=["chain.grains=3"] if quick else [])
-    chain = chain_of(scene)
-    rows = run_study(scene, chain, plan_mesh(scene, chain), stage / "meshes")
+    request = MeshRequest.of(scene)
+    rows = run_study(request.chain, plan_mesh(request), stage / "meshes", max_elements=scene.mesh.max_elements)
     lines = ["# Meshes: accuracy against cost" + (" (quick)" if quick else ""), "",
              "| h_contact × | h_bulk × | cells | volume error | elements across a | meshing s |", "|---|---|---|---|---|---|"]
     for r in rows:
@@ -123,7 +123,7 @@ def meshes_part(stage: Path, *, quick: bool) -> str:
     return text
 
 
-#: name → function(stage, quick=...) -> report text. The FEM part joins here (Debian 13).
+#: name → function(stage, quick=...) -> report text.
 PARTS = {"discrete": discrete_part, "meshes": meshes_part}
 
 

@@ -70,7 +70,7 @@ def _impact_speed(directory: Path, given: float | None) -> float:
     scene = directory / "scene.toml"
     if not scene.exists():
         raise SceneError("--v0-m-s", f"{directory} has no scene.toml to read the impact speed from; give --v0-m-s")
-    from taperchain.scene import load_scene
+    from taperchain.model.scene import load_scene
 
     return load_scene(scene).impact.velocity_m_s
 

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from taperchain.scene import Scene, load_scene
+from taperchain.model.scene import Scene, load_scene
 
 from .odeint import solve_ivp_chain
 from .solver import solve
@@ -101,17 +101,19 @@ def _one_run(scene: Scene, method: str, knob: float) -> dict:
     if method in FIXED_STEP:
         switch = "seed" if method == "verlet-seed" else "located"
         integrator = "yoshida4" if method == "yoshida4" else "verlet"
-        result = solve(scene.replace(**{"run.integrator": integrator, "run.contact_time_fraction": knob,
-                                        "contact.unloading_switch": switch}))
+        run = solve(scene.replace(**{"run.integrator": integrator, "run.contact_time_fraction": knob,
+                                     "contact.unloading_switch": switch}))
         wall = time.perf_counter() - start
         stages = 3 if method == "yoshida4" else 1
-        return {"E_K": result.E_K, "F_out_kN": result.F_out_kN, "energy_error": result.energy_error,
-                "dt_us": result.dt_us, "nfev": result.steps * stages, "kernel_s": result.kernel_s,
+        o = run.observables
+        return {"E_K": o.E_K, "F_out_kN": o.F_out_kN, "energy_error": o.energy_error,
+                "dt_us": run.cost.dt_us, "nfev": run.cost.steps * stages, "kernel_s": run.cost.kernel_s,
                 "wall_s": wall}
-    out = solve_ivp_chain(scene, method=method, rtol=knob)
+    run = solve_ivp_chain(scene, method=method, rtol=knob)
     wall = time.perf_counter() - start
-    return {"E_K": out["E_K"], "F_out_kN": out["F_out_kN"], "energy_error": out["energy_error"],
-            "dt_us": math.nan, "nfev": out["nfev"], "kernel_s": math.nan, "wall_s": wall}
+    o = run.observables
+    return {"E_K": o.E_K, "F_out_kN": o.F_out_kN, "energy_error": o.energy_error,
+            "dt_us": math.nan, "nfev": run.details["nfev"], "kernel_s": math.nan, "wall_s": wall}
 
 
 def run_method(scene: Scene, method: str, knob: float, *, repeats: bool = True) -> dict:
@@ -260,14 +262,15 @@ def auto_timestep_check(case: AccuracyScene, *, tolerance: float = AUTO_TIMESTEP
     scene = case.scene()
     auto = solve(scene)
     fine = solve(scene.replace(**{"run.timestep_us": FINE_TIMESTEP_US}))
-    diff = abs(auto.E_K - fine.E_K)
-    out = {"scene": case.name, "fraction": scene.run.contact_time_fraction, "dt_us": auto.dt_us,
-           "E_K_auto": auto.E_K, "E_K_fine": fine.E_K, "difference": diff, "fraction_needed": math.nan}
+    e_auto, e_fine = auto.observables.E_K, fine.observables.E_K
+    diff = abs(e_auto - e_fine)
+    out = {"scene": case.name, "fraction": scene.run.contact_time_fraction, "dt_us": auto.cost.dt_us,
+           "E_K_auto": e_auto, "E_K_fine": e_fine, "difference": diff, "fraction_needed": math.nan}
     if diff > tolerance:
         fraction = scene.run.contact_time_fraction
         while diff > tolerance and fraction > 1e-6:
             fraction /= 2.0
-            diff = abs(solve(scene.replace(**{"run.contact_time_fraction": fraction})).E_K - fine.E_K)
+            diff = abs(solve(scene.replace(**{"run.contact_time_fraction": fraction})).observables.E_K - e_fine)
         out["fraction_needed"] = fraction
     return out
 

@@ -52,11 +52,11 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from taperchain.scene import Scene, chain_of
-
 from . import kernel as K
-from .observables import PEAK_THRESHOLD, refine_peaks
-from .solver import AUTO_DURATION_CONTACTS_PER_GRAIN, check_supported, choose_timestep, step_count
+from .contact_law import contact, law_form, open_below
+from .restitution import may_turn, seed_factor
+from .observables import PEAK_THRESHOLD, first_peaks
+from .problem import AUTO_DURATION_CONTACTS_PER_GRAIN, ChainProblem
 
 #: Chains per SIMD block: the 8 float64 lanes of an AVX-512 register.
 W = 8
@@ -121,6 +121,16 @@ class ChainSetup:
         """A cheap guess at the steps to the first peaks, for sorting batches."""
         return float(self.max_steps) / AUTO_DURATION_CONTACTS_PER_GRAIN * 1.5
 
+    @classmethod
+    def of(cls, problem: ChainProblem) -> "ChainSetup":
+        """A translated problem's numbers (the same time step and duration as solver.solve)."""
+        chain, n_exp = problem.chain, problem.exponent
+        return cls(masses_mg=chain.masses_mg, k_pairs=n_exp * chain.pair_strengths,
+                   k_head=n_exp * chain.wall_strength("head"), k_tail=n_exp * chain.wall_strength("tail"),
+                   tail_wall=chain.tail_wall != "none", keep=1.0 - problem.restitution, dt_us=problem.dt_us,
+                   max_steps=problem.steps, v0_mm_us=problem.v0_mm_us, exponent=problem.exponent,
+                   integrator=problem.integrator, switch=problem.switch)
+
 
 @dataclass(frozen=True)
 class ChainOutcome:
@@ -157,40 +167,6 @@ class BatchTiming:
                            self.kernel_s + other.kernel_s)
 
 
-def setup_of(scene: Scene) -> ChainSetup:
-    """A scene's chain as a :class:`ChainSetup` (time step and duration as solver.solve)."""
-    check_supported(scene)
-    chain = chain_of(scene)
-    n_exp = scene.contact.exponent
-    dt = choose_timestep(scene, chain)
-    return ChainSetup(
-        masses_mg=chain.masses_mg,
-        k_pairs=n_exp * chain.pair_strengths,
-        k_head=n_exp * chain.wall_strength("head"),
-        k_tail=n_exp * chain.wall_strength("tail"),
-        tail_wall=scene.walls.tail != "none",
-        keep=1.0 - scene.contact.restitution,
-        dt_us=dt,
-        max_steps=step_count(scene, chain, dt),
-        v0_mm_us=scene.impact.velocity_m_s / 1000.0,
-        exponent=float(n_exp),
-        integrator=scene.run.integrator,
-        switch=scene.contact.unloading_switch,
-    )
-
-
-@numba.njit(inline="always")
-def _law(d, kind, m_exp):
-    """δ^(n−1) (kind 0: n = 5/2 as δ·√δ, 1: n = 2, 2: n = 3, 3: pow); 0 at δ = 0."""
-    if kind == 0:
-        return d * math.sqrt(d)
-    elif kind == 1:
-        return d
-    elif kind == 2:
-        return d * d
-    return d**m_exp
-
-
 # slot offsets as unsigned integers: unsigned indices carry no negative-index
 # wraparound, so LLVM sees W consecutive addresses and emits SIMD loads/stores
 _U, _V, _A, _P, _P2, _PHI, _K, _M, _FL, _KEEP, _D = (np.uint64(f * W) for f in range(F_HS))
@@ -200,32 +176,17 @@ _ONE = np.uint64(W)
 
 
 @numba.njit(inline="always")
-def _contact(S, r, d, l, kind, m_exp, lossy, located, floor):
-    """Force of the contact stored in row ``r`` at overlap d: k·δ^(n−1), 0 below ``floor``.
+def _contact(S, r, d, l, form, m_exp, lossy, correct, floor):
+    """Force of the contact stored in row ``r`` at overlap d: the shared law (contact_law.py).
 
-    With ω > 0, times the unloading factor of restitution.py: the seed rule
-    (1 − ω once δ stops growing) or the located rule, written branch-free
-    (every load outside the selects) so that it vectorises.
+    Its restitution history lives in the row's P, P2, PHI slots (restitution.py).
     """
-    keep = S[r + _KEEP + l]
     p1 = S[r + _P + l]
-    dd = d if d > floor else 0.0
-    f = S[r + _K + l] * _law(dd, kind, m_exp)
+    f, dd, new, _ = contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l],
+                            form, m_exp, floor, lossy, correct)
     if lossy:
-        new = 1.0 if p1 < dd else keep
-        if located:
-            p2 = S[r + _P2 + l]
-            old = S[r + _PHI + l]
-            curvature = p2 - 2.0 * p1 + dd
-            fix = (new != old) & (p1 > 0.0) & (p2 > 0.0) & (curvature != 0.0)
-            theta = 0.5 * (p2 - dd) / (curvature if fix else 1.0)
-            theta = theta if theta > -0.5 else -0.5   # clipped to [−½, 1] as restitution.py
-            theta = theta if theta < 1.0 else 1.0
-            f *= new + (old - new) * (theta - 0.5) if fix else new
-            S[r + _P2 + l] = p1
-            S[r + _PHI + l] = new
-        else:
-            f *= new
+        S[r + _P2 + l] = p1
+        S[r + _PHI + l] = new
         S[r + _P + l] = dd
     return f
 
@@ -250,7 +211,7 @@ def _kick(S, r, q, l, hk, f):
 
 
 @numba.njit(inline="always")
-def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, width):
+def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, width):
     """One Verlet (sub)step of the W chains of the block at ``S[base:]``.
 
     Per row i: drift row i+1 (u += s·v + s²/2·a, v += s/2·a), the force f of
@@ -269,7 +230,7 @@ def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, widt
         a0 = S[r + _A + l]
         S[r + _U + l] += S[r + hs + l] * S[r + _V + l] + S[r + hh + l] * a0
         S[r + _V + l] += S[r + hk + l] * a0
-        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, kind, m_exp, lossy, located, floor)
+        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, floor)
     for i in range(front):
         q = r + _ROW
         if located:
@@ -283,37 +244,27 @@ def _sweep_block(S, base, n, hs, front, kind, m_exp, lossy, located, floor, widt
                 dd = d if d > floor else 0.0
                 S[r + _D + l] = dd
                 p1 = S[r + _P + l]
-                new = 1.0 if p1 < dd else S[r + _KEEP + l]
-                fixes += (new != S[r + _PHI + l]) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
+                fixes += may_turn(seed_factor(dd, p1, S[r + _KEEP + l]), S[r + _PHI + l], p1, S[r + _P2 + l])
             if fixes:
                 for lane in range(width):
                     l = np.uint64(lane)
-                    f = _contact(S, r, S[r + _D + l], l, kind, m_exp, lossy, located, floor)
-                    _kick(S, r, q, l, hk, f)
-            else:
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, floor))
+            else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
                 for lane in range(width):
                     l = np.uint64(lane)
-                    dd = S[r + _D + l]
-                    p1 = S[r + _P + l]
-                    new = 1.0 if p1 < dd else S[r + _KEEP + l]
-                    f = S[r + _K + l] * _law(dd, kind, m_exp)
-                    f *= new
-                    S[r + _P2 + l] = p1
-                    S[r + _PHI + l] = new
-                    S[r + _P + l] = dd
-                    _kick(S, r, q, l, hk, f)
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, False, floor))
             r = q
             continue
         for lane in range(width):
             l = np.uint64(lane)
             u1 = _drift(S, q, r, l, hs, hh, hk)
-            f = _contact(S, r, S[r + _U + l] - u1, l, kind, m_exp, lossy, located, floor)
+            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, floor)
             _kick(S, r, q, l, hk, f)
         r = q
     if front == n - 1:
         for lane in range(width):
             l = np.uint64(lane)
-            f = _contact(S, r, S[r + _U + l], l, kind, m_exp, lossy, located, floor)
+            f = _contact(S, r, S[r + _U + l], l, form, m_exp, lossy, located, floor)
             acc = (S[r + _FL + l] - f) * S[r + _M + l]
             S[r + _A + l] = acc
             S[r + _V + l] += S[r + hk + l] * acc
@@ -389,9 +340,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     results land in ``E`` (blocks × EVENTS × W), lane-rows swept per block in
     ``rows_swept``.
     """
-    kind = 0 if exponent == 2.5 else 1 if exponent == 2.0 else 2 if exponent == 3.0 else 3
-    m_exp = exponent - 1.0
-    floor = K.open_below(exponent)
+    form, m_exp, floor = law_form(exponent), exponent - 1.0, open_below(exponent)
     located = lossy and switch == "located"
     n_sub = 1 if integrator == "verlet" else 3
     hs0, hs1, hs2 = _HS
@@ -414,10 +363,10 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
             while active > 0:
                 step += 1
                 rows += (front + 1) * n_sub
-                front = _sweep_block(S, base, n, hs0, front, kind, m_exp, lossy, located, floor, width)
+                front = _sweep_block(S, base, n, hs0, front, form, m_exp, lossy, located, floor, width)
                 if n_sub == 3:
-                    front = _sweep_block(S, base, n, hs1, front, kind, m_exp, lossy, located, floor, width)
-                    front = _sweep_block(S, base, n, hs2, front, kind, m_exp, lossy, located, floor, width)
+                    front = _sweep_block(S, base, n, hs1, front, form, m_exp, lossy, located, floor, width)
+                    front = _sweep_block(S, base, n, hs2, front, form, m_exp, lossy, located, floor, width)
                 if front == n - 1:
                     active -= _watch_tail(S, t, Eb, step, twb)
                 elif step >= Eb[_LIMIT].min():
@@ -425,6 +374,11 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
             rows_swept[b] = rows
 
     return integrate
+
+
+def solve_problems(problems: list[ChainProblem]) -> tuple[list[ChainOutcome], BatchTiming]:
+    """:func:`solve_batch` of translated problems (problem.py)."""
+    return solve_batch([ChainSetup.of(p) for p in problems])
 
 
 def solve_batch(setups: list[ChainSetup]) -> tuple[list[ChainOutcome], BatchTiming]:
@@ -528,9 +482,9 @@ def _warm_up(integrate, n: int) -> None:
 
 
 def _refine(events: np.ndarray, setup: ChainSetup, ke_in: float, steps: int) -> ChainOutcome:
-    """E_K, t_peak, F_out, t_F from one chain's brackets (observables.refine_peaks, as the solver)."""
+    """E_K, t_peak, F_out, t_F from one chain's brackets (observables.first_peaks, as the solver)."""
     dt = setup.dt_us
-    e_k, t_peak, f_out, t_f = refine_peaks(events, grains=setup.grains, tail_mass_mg=setup.masses_mg[-1],
-                                           ke_in_J=ke_in, k_tail=setup.k_tail, exponent=setup.exponent,
-                                           dt_us=dt)
+    e_k, t_peak, f_out, t_f = first_peaks(events, grains=setup.grains, tail_mass_mg=setup.masses_mg[-1],
+                                          ke_in_J=ke_in, k_tail=setup.k_tail, exponent=setup.exponent,
+                                          dt_us=dt)
     return ChainOutcome(e_k, t_peak, f_out, t_f, float(ke_in), dt, steps)

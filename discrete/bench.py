@@ -1,4 +1,4 @@
-"""``taperchain bench``: speed of the single-chain kernel against two baselines.
+"""Speed of the discrete kernels against two baselines (``taperchain bench``).
 
 1. ns per grain-step of our kernel (kernel.py) for the seed's N = 20 simple
    chain (q = 0, Ti6Al4V, 10 m/s, elastic walls), one row with ω = 0 and one
@@ -20,7 +20,6 @@ time (robust when the machine is shared; the wall-clock figures are in
 from __future__ import annotations
 
 import dataclasses
-import json
 import logging
 import math
 import shutil
@@ -29,11 +28,14 @@ import time
 from pathlib import Path
 
 from taperchain.errors import UnavailableError
-from taperchain.scene import Scene, chain_of, load_scene
+from taperchain.model.scene import Scene, load_scene
 
 from . import kernel as K
-from .observables import refine_peaks
-from .solver import initial_state, kernel_spec, solve
+from .batch import ChainSetup, prepare_kernel, solve_problems
+from .observables import first_peaks
+from .odeint import solve_ivp_chain
+from .problem import problem_of
+from .solver import KernelState, kernel_spec, solve
 
 log = logging.getLogger(__name__)
 
@@ -44,11 +46,6 @@ LOSSY_OMEGA = 0.05
 DT_US = 1.0e-3
 REFERENCE_RTOL = 1.0e-12
 RTOLS = [10.0 ** (-e / 2) for e in range(8, 23)]  # 1e-4 … 1e-11 in half decades
-
-
-def add_arguments(parser) -> None:
-    parser.add_argument("--quick", action="store_true", help="shorter runs, fewer repeats (a few seconds)")
-    parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
 
 
 def compile_seed_program() -> Path:
@@ -64,7 +61,7 @@ def compile_seed_program() -> Path:
 
 def run_seed_program(exe: Path, scene: Scene, *, dt_us: float, steps: int) -> dict:
     """One run of the C++ program for ``scene``'s chain; its ``key = value`` lines as a dict."""
-    chain = chain_of(scene)
+    chain = problem_of(scene).chain
     material = chain.material
     args = [str(exe), "--nptles", str(chain.grains), "--q", repr(100.0 * scene.chain.taper),
             "--xn", repr(scene.contact.exponent), "--dt", repr(dt_us), "--nsteps", str(steps - 1),
@@ -77,10 +74,11 @@ def run_seed_program(exe: Path, scene: Scene, *, dt_us: float, steps: int) -> di
 
 def time_kernel(scene: Scene, *, dt_us: float, steps: int) -> dict:
     """Our kernel for a fixed number of steps (no early stop): CPU and wall seconds, E_K."""
-    chain = chain_of(scene)
-    spec = dataclasses.replace(kernel_spec(scene, recording=False), stop_at_peaks=False)
+    problem = problem_of(scene)
+    chain = problem.chain
+    spec = dataclasses.replace(kernel_spec(problem), stop_at_peaks=False)
     integrate, accelerations = K.build_kernel(spec)
-    st = initial_state(scene, chain)
+    st = KernelState(problem)
     contacts = st.contacts()
     rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, chain.grains, 1)
     accelerations(st.u, st.acc, *contacts, st.forces)
@@ -89,8 +87,8 @@ def time_kernel(scene: Scene, *, dt_us: float, steps: int) -> dict:
     wall, cpu = time.perf_counter(), time.thread_time()
     integrate(st.u, st.v, st.acc, *contacts, dt_us, steps, steps + 1, *records, 0)
     cpu, wall = time.thread_time() - cpu, time.perf_counter() - wall
-    e_k = refine_peaks(st.events, grains=chain.grains, tail_mass_mg=chain.masses_mg[-1], ke_in_J=st.ke_in,
-                       k_tail=st.k_tail, exponent=scene.contact.exponent, dt_us=dt_us)[0]
+    e_k = first_peaks(st.events, grains=chain.grains, tail_mass_mg=chain.masses_mg[-1], ke_in_J=st.ke_in,
+                      k_tail=st.k_tail, exponent=problem.exponent, dt_us=dt_us)[0]
     return {"cpu_s": cpu, "wall_s": wall, "E_K": e_k}
 
 
@@ -113,43 +111,40 @@ def speed_row(exe: Path | None, scene: Scene, *, steps: int, repeats: int) -> di
 
 def scipy_row(scene: Scene, *, repeats: int) -> dict:
     """DOP853 at the loosest rtol matching our auto-dt E_K error; wall-time ratio to the first peak."""
-    try:
-        from .odeint import solve_ivp_chain
-    except ImportError as exc:  # pragma: no cover - odeint.py is another module's
-        raise UnavailableError(f"discrete.odeint is not available ({exc})") from exc
-    reference = solve_ivp_chain(scene, method="DOP853", rtol=REFERENCE_RTOL)["E_K"]
+    reference = solve_ivp_chain(scene, method="DOP853", rtol=REFERENCE_RTOL).observables.E_K
     solve(scene)  # compile
     runs, walls = [], []
     for _ in range(repeats):  # whole solve() (set-up, kernel, refinement), as scipy's wall_s
         start = time.perf_counter()
         runs.append(solve(scene))
         walls.append(time.perf_counter() - start)
-    ours_err = abs(runs[0].E_K - reference)
+    ours_e_k = runs[0].observables.E_K
+    ours_err = abs(ours_e_k - reference)
     ours_s = min(walls)
     chosen = None
     for rtol in RTOLS:  # loosest first
         trial = solve_ivp_chain(scene, method="DOP853", rtol=rtol)
-        if abs(trial["E_K"] - reference) <= ours_err:
+        if abs(trial.observables.E_K - reference) <= ours_err:
             chosen = rtol
             break
-    row = {"reference_E_K": reference, "ours_E_K": runs[0].E_K, "ours_error": ours_err,
-           "ours_dt_us": runs[0].dt_us, "ours_s": ours_s}
+    row = {"reference_E_K": reference, "ours_E_K": ours_e_k, "ours_error": ours_err,
+           "ours_dt_us": runs[0].cost.dt_us, "ours_s": ours_s}
     if chosen is None:
         return row | {"rtol": None}
     trials = [solve_ivp_chain(scene, method="DOP853", rtol=chosen) for _ in range(repeats)]
-    scipy_s = min(t["wall_s"] for t in trials)
-    return row | {"rtol": chosen, "scipy_E_K": trials[0]["E_K"], "scipy_error": abs(trials[0]["E_K"] - reference),
-                  "scipy_s": scipy_s, "nfev": trials[0]["nfev"], "ratio": scipy_s / ours_s}
+    scipy_s = min(t.cost.wall_s for t in trials)
+    scipy_e_k = trials[0].observables.E_K
+    return row | {"rtol": chosen, "scipy_E_K": scipy_e_k, "scipy_error": abs(scipy_e_k - reference),
+                  "scipy_s": scipy_s, "nfev": trials[0].details["nfev"], "ratio": scipy_s / ours_s}
 
 
 def batch_row(*, chains: int, repeats: int) -> dict:
     """The batched kernel (discrete/batch.py) on ``chains`` N = 20 chains, q = 0 … 0.1, to their first peaks."""
-    from .batch import prepare_kernel, setup_of, solve_batch
 
     base = load_scene(overrides=SCENE)
-    setups = [setup_of(base.replace(**{"chain.taper": 0.1 * i / max(chains - 1, 1)})) for i in range(chains)]
-    prepare_kernel(setups[0])
-    best = min((solve_batch(setups)[1] for _ in range(repeats)), key=lambda t: t.ns_per_grain_step)
+    problems = [problem_of(base.replace(**{"chain.taper": 0.1 * i / max(chains - 1, 1)})) for i in range(chains)]
+    prepare_kernel(ChainSetup.of(problems[0]))
+    best = min((solve_problems(problems)[1] for _ in range(repeats)), key=lambda t: t.ns_per_grain_step)
     return {"chains": chains, "grain_steps": best.grain_steps, "ns": best.ns_per_grain_step}
 
 
@@ -195,8 +190,3 @@ def format_report(result: dict) -> str:
                      f"{1e3 * s['scipy_s']:8.3f} ms ({s['nfev']} evaluations): {s['ratio']:.0f}× our time")
     return "\n".join(lines)
 
-
-def main(args) -> int:
-    result = run_bench(quick=args.quick)
-    print(json.dumps(result) if args.json else format_report(result))
-    return 0

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .chain import Chain
+from taperchain.model.chain import Chain
 
 log = logging.getLogger(__name__)
 
@@ -120,7 +120,7 @@ def simulate(chain: Chain | np.ndarray, masses_mg: np.ndarray | None = None, *,
              duration_us: float | None = None, max_collisions: int = 100_000) -> EventResult:
     """Run the hard-sphere chain until no pair approaches (or the limits).
 
-    ``chain``: a :class:`~discrete.chain.Chain` (masses and walls from it; a
+    ``chain``: a :class:`~taperchain.model.chain.Chain` (masses and walls from it; a
     wall "elastic" or "rigid" becomes a rigid hard wall) or (N,) radii in mm
     with ``masses_mg`` (N,) (no walls unless asked). The head grain (index 0)
     starts at ``velocity_m_s`` towards the tail, the rest at rest.

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import itertools
 
-from taperchain.scene import chain_of, load_scene
+from taperchain.model.scene import chain_of, load_scene
 
 from . import hardsphere
 from .eventdriven import simulate
@@ -57,7 +57,7 @@ def hsa_versus_numeric(kind: str = "simple", *, grains=range(3, 21), tapers=(0.0
         scene = load_scene(overrides=settings + list(overrides))
         hsa = hsa_energy_ratio(kind, n, q, f, small_end=small_end)
         event = simulate(chain_of(scene), head_wall=False, tail_wall=False)
-        numeric = solve(scene).E_K
+        numeric = solve(scene).observables.E_K
         rows.append({"kind": kind, "grains": n, "taper": q, "interstitial": f, "small_end": small_end,
                      "E_K_hsa": hsa, "E_K_event": event.E_K, "cascade_holds": event.cascade_holds,
                      "E_K_numeric": numeric, "difference": hsa - numeric})

@@ -33,7 +33,7 @@ Open below a floor. A chain that starts just touching carries a precursor
 ahead of the pulse whose overlaps fall super-exponentially from grain to
 grain (δ_{i+1} ∝ δ_i^(n−1)·dt²) down through the subnormal range
 (< 2.2e-308), where every arithmetic operation costs ~100× more. A contact
-therefore counts as open while δ^(n−1) < :data:`FORCE_LAW_FLOOR` = 1e-200
+therefore counts as open while δ^(n−1) < ``contact_law.FORCE_LAW_FLOOR`` = 1e-200
 (δ < 1e-133 mm for Hertz): its force would be ~1e-200 kN, some 190 orders of
 magnitude below anything that reaches an observable, and no subnormal number
 is formed (k·δ^(n−1)·dt²/m stays far above 1e-308). E_K, F_out and the
@@ -51,17 +51,14 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from .contact import power_law
-from .restitution import located_unloading_factor, unloading_factor
+from .contact_law import contact, law_form, open_below
+from .restitution import H_FACTOR, H_PREV, H_PREV2
 
 # Layout of the ``events`` array shared with observables.py.
 EV_THRESHOLD, EV_KE_FOUND, EV_KE_STEP, EV_F_FOUND, EV_F_STEP = 0, 1, 2, 3, 4
 EV_KE_BRACKET = 5   # v0, a0, v1, a1 of the tail grain around the KE peak
 EV_F_BRACKET = 9    # u0, v0, u1, v1 of the tail grain around the wall-overlap peak
 EV_SIZE = 13
-
-#: A contact is open while δ^(n−1) is below this (module docstring: no subnormals).
-FORCE_LAW_FLOOR = 1.0e-200
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -83,34 +80,29 @@ class KernelSpec:
     integrator: str = "verlet"
 
 
-def open_below(exponent: float) -> float:
-    """Overlap δ_open (mm) below which a contact counts as open: δ_open^(n−1) = FORCE_LAW_FLOOR."""
-    return FORCE_LAW_FLOOR ** (1.0 / (exponent - 1.0))
-
-
 @lru_cache(maxsize=64)
 def build_kernel(spec: KernelSpec):
     """Compile the integrator for ``spec`` (cached per spec)."""
-    law = power_law(spec.exponent)
     n_exp = float(spec.exponent)
-    floor = open_below(spec.exponent)
     lossy, head_wall, tail_wall = spec.lossy, spec.head_wall, spec.tail_wall
     record, want_forces, want_energy = spec.record, spec.record_forces, spec.record_energy
     stop = spec.stop_at_peaks
-    located = spec.switch == "located"
+    form, m_exp, floor = law_form(spec.exponent), n_exp - 1.0, open_below(spec.exponent)
+    correct = lossy and spec.switch == "located"
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def one_contact(d, stiffness, previous, j, keep):
         """(force, potential a·δⁿ) of contact ``j`` at overlap ``d``; updates its restitution history."""
-        d = d if d > floor else 0.0
-        f = stiffness * law(d)
-        pe = f * d / n_exp if want_energy else 0.0
         if lossy:
-            if located:
-                f *= located_unloading_factor(d, previous, j, keep)
-            else:
-                f *= unloading_factor(d, previous[0, j], keep)
-                previous[0, j] = d
+            p1 = previous[H_PREV, j]
+            f, d, new, loading = contact(d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], keep,
+                                         form, m_exp, floor, lossy, correct)
+            previous[H_PREV2, j] = p1
+            previous[H_PREV, j] = d
+            previous[H_FACTOR, j] = new
+        else:
+            f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, form, m_exp, floor, lossy, correct)
+        pe = loading * d / n_exp if want_energy else 0.0
         return f, pe
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")

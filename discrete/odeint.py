@@ -53,11 +53,13 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from taperchain.errors import SceneError
-from taperchain.scene import Scene, chain_of
+from taperchain.model.hertz import max_overlap_mm
+from taperchain.model.peaks import PEAK_THRESHOLD
+from taperchain.model.run import Cost, Observables, Run
+from taperchain.model.scene import Scene
 
-from .observables import PEAK_THRESHOLD
-from .solver import AUTO_DURATION_CONTACTS_PER_GRAIN, potential_energy_J
+from .problem import problem_of
+from .solver import potential_energy_J
 from .timestep import cascade_speeds, contact_times_us
 
 log = logging.getLogger(__name__)
@@ -236,19 +238,17 @@ def reference_scales(chain, v0: float, exponent: float) -> tuple[float, float]:
     """δ_ref = largest isolated-collision overlap at the cascade's top speed (mm), t_ref = shortest contact time (µs)."""
     m = chain.masses_mg
     top = max(v0, float(cascade_speeds(m, v0).max()))
-    a = chain.pair_strengths
-    if a.size:
-        reduced = m[:-1] * m[1:] / (m[:-1] + m[1:])
-        d_ref = float(np.max((reduced * top**2 / (2.0 * a)) ** (1.0 / exponent)))
+    if chain.grains > 1:
+        d_ref = float(np.max(max_overlap_mm(chain.pair_masses_mg, chain.pair_strengths, top, exponent)))
     else:
         a_wall = max(chain.wall_strength("head"), chain.wall_strength("tail"), 1e-300)
-        d_ref = float((m[0] * top**2 / (2.0 * a_wall)) ** (1.0 / exponent))
+        d_ref = float(max_overlap_mm(m[0], a_wall, top, exponent))
     times = contact_times_us(chain, v0, exponent)
     return d_ref, float(times.min()) if times.size else 1.0
 
 
 def solve_ivp_chain(scene: Scene, *, method: str = "DOP853", rtol: float = 1e-10, atol=None,
-                    events: bool = True) -> dict:
+                    events: bool = True) -> Run:
     """Integrate the scene's chain with scipy's adaptive RK; first-peak observables.
 
     ``method``: "DOP853" (8th order), "RK45" (Dormand–Prince 5(4)) or "RK23".
@@ -259,23 +259,22 @@ def solve_ivp_chain(scene: Scene, *, method: str = "DOP853", rtol: float = 1e-10
     restart there (module docstring); False integrates straight through with
     a discontinuous right-hand side (for comparison).
 
-    Returns a dict with ``E_K, F_out_kN, t_peak_us, t_F_out_us, KE_in_J,
-    energy_error`` (relative, lossless only, else None), ``energy_final_J,
-    t_end_us, nfev, steps, segments, wall_s, method, rtol``.
+    Returns a :class:`Run` (solver ``"solve_ivp"``) whose observables are
+    those of the discrete solver; its cost counts the accepted steps, and
+    ``details`` holds ``method, rtol, events, nfev, segments, t_end_us``.
     """
     start = time.perf_counter()
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)} (got {method!r})")
     if not 0.0 < rtol < 1.0:
         raise ValueError(f"rtol must be in (0, 1) (got {rtol!r})")
-    if scene.solver.kind != "discrete":
-        raise SceneError("solver.kind", f"solve_ivp_chain runs only solver.kind = \"discrete\" (got {scene.solver.kind!r})")
-    chain = chain_of(scene)
+    problem = problem_of(scene)
+    chain = problem.chain
     n = chain.grains
-    n_exp = scene.contact.exponent
-    omega = scene.contact.restitution
+    n_exp = problem.exponent
+    omega = problem.restitution
     lossy = omega > 0.0
-    v0 = scene.impact.velocity_m_s / 1000.0
+    v0 = problem.v0_mm_us
     ode = _ChainODE(chain, exponent=n_exp, keep=1.0 - omega)
     d_ref, t_ref = reference_scales(chain, v0, n_exp)
     if atol is None:
@@ -287,12 +286,7 @@ def solve_ivp_chain(scene: Scene, *, method: str = "DOP853", rtol: float = 1e-10
     threshold = PEAK_THRESHOLD * ke_in
     p_ref = ke_in / (masses[-1] * t_ref)
     tail_wall = bool(ode.present[n])
-    if scene.run.duration_us == "auto":
-        times = contact_times_us(chain, v0, n_exp)
-        t_end = AUTO_DURATION_CONTACTS_PER_GRAIN * n * (float(times.max()) if times.size else 1.0)
-        stop_at_peaks = True
-    else:
-        t_end, stop_at_peaks = float(scene.run.duration_us), False
+    t_end, stop_at_peaks = problem.duration_us, problem.stop_at_peaks
 
     # t = 0: every pair and the tail wall close at once (the precursor moves
     # every grain forward for t > 0); the head grain leaves the head wall.
@@ -362,21 +356,9 @@ def solve_ivp_chain(scene: Scene, *, method: str = "DOP853", rtol: float = 1e-10
     wall_s = time.perf_counter() - start
     log.info("solve_ivp_chain %s rtol=%g: %d segments, %d steps, %d f-evaluations, %.3f s",
              method, rtol, segments, steps, nfev, wall_s)
-    return {
-        "solver": "solve_ivp",
-        "method": method,
-        "rtol": rtol,
-        "events": events,
-        "E_K": None if ke_peak is None else ke_peak / ke_in,
-        "t_peak_us": t_peak,
-        "F_out_kN": f_out,
-        "t_F_out_us": t_f,
-        "KE_in_J": ke_in,
-        "energy_error": None if lossy else (energy - ke_in) / ke_in,
-        "energy_final_J": energy,
-        "t_end_us": t,
-        "nfev": nfev,
-        "steps": steps,
-        "segments": segments,
-        "wall_s": wall_s,
-    }
+    observables = Observables(KE_in_J=ke_in, E_K=None if ke_peak is None else ke_peak / ke_in, t_peak_us=t_peak,
+                              F_out_kN=f_out, t_F_out_us=t_f, energy_error=None if lossy else (energy - ke_in) / ke_in,
+                              energy_final_J=energy)
+    cost = Cost(steps=steps, dt_us=t / max(steps, 1), kernel_s=wall_s, wall_s=wall_s)
+    details = {"method": method, "rtol": rtol, "events": events, "nfev": nfev, "segments": segments, "t_end_us": t}
+    return Run("solve_ivp", scene, chain, observables, cost, {}, details)

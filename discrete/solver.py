@@ -1,92 +1,50 @@
-"""Run one scene with the discrete Hertz-chain solver.
+"""The discrete Hertz-chain solver: its entry in the solver registry.
 
-    >>> from taperchain.scene import load_scene
-    >>> result = solve(load_scene(overrides=["chain.grains=20", "chain.taper=0"]))
-    >>> round(result.E_K, 4)
+    >>> from taperchain.model.scene import load_scene
+    >>> run = solve(load_scene(overrides=["chain.grains=20", "chain.taper=0"]))
+    >>> round(run.observables.E_K, 4)
     0.3554
 
-The orchestration is plain Python: build the chain, pick the time step,
-compile the kernel the scene needs (kernel.py), run it in chunks (progress,
-Ctrl-C safe) and refine the first-peak observables (observables.py).
+``check(scene)`` and ``solve(scene, *, series, progress) -> Run`` are the
+interface every solver offers; ``solve_many(scenes)`` runs many chains at
+once through the batched kernel (batch.py), for sweeps. The orchestration is
+plain Python: translate the scene (problem.py), compile the kernel the
+problem needs (kernel.py), run it in chunks (progress, Ctrl-C safe) and
+refine the first-peak observables (observables.py).
 
 Units inside: mm, µs, mg, kN, J; outputs say theirs in their names.
 """
 from __future__ import annotations
 
 import logging
-import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from taperchain.errors import SceneError
-from taperchain.scene import Scene, chain_of
+from taperchain.model.peaks import PEAK_THRESHOLD
+from taperchain.model.run import Cost, Observables, Run, Series
+from taperchain.model.scene import Scene
+from taperchain.model.units import M_S_PER_MM_US
 
 from . import kernel as K
-from .chain import Chain
-from .observables import PEAK_THRESHOLD, refine_peaks
+from .batch import ChainSetup, prepare_kernel, solve_problems
+from .observables import first_peaks
+from .problem import ChainProblem, problem_of
 from .restitution import new_history
-from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
 
 log = logging.getLogger(__name__)
 
+NAME = "discrete"
 #: Steps per kernel call: long runs report progress between chunks.
 CHUNK_STEPS = 2_000_000
-#: With ``run.duration_us = "auto"`` a run gives up on the first peaks after
-#: this many (largest) contact times per grain.
-AUTO_DURATION_CONTACTS_PER_GRAIN = 40.0
 
 
-@dataclass
-class Result:
-    """What one run produced. Times in µs, energies in J, forces in kN."""
-
-    scene: Scene
-    chain: Chain
-    dt_us: float
-    steps: int
-    kernel_s: float
-    KE_in_J: float
-    E_K: float | None
-    t_peak_us: float | None
-    F_out_kN: float | None
-    t_F_out_us: float | None
-    energy_error: float | None
-    energy_final_J: float
-    series: dict = field(default_factory=dict)
-    interrupted: bool = False
-    warnings: list = field(default_factory=list)
-
-    @property
-    def grain_steps(self) -> int:
-        return self.steps * self.chain.grains
-
-    def summary(self) -> dict:
-        """The JSON summary of ``taperchain run --json``."""
-        return {
-            "solver": "discrete",
-            "E_K": self.E_K,
-            "F_out_kN": self.F_out_kN,
-            "KE_in_J": self.KE_in_J,
-            "t_peak_us": self.t_peak_us,
-            "t_F_out_us": self.t_F_out_us,
-            "energy_error": self.energy_error,
-            "energy_final_J": self.energy_final_J,
-            "steps": self.steps,
-            "grain_steps": self.grain_steps,
-            "kernel_s": self.kernel_s,
-            "ns_per_grain_step": 1e9 * self.kernel_s / max(self.grain_steps, 1),
-            "dt_us": self.dt_us,
-            "t_end_us": self.steps * self.dt_us,
-            "grains": self.chain.grains,
-            "integrator": self.scene.run.integrator,
-            "interrupted": self.interrupted,
-            "warnings": list(self.warnings),
-        }
+def check(scene: Scene) -> None:
+    """Raise a SceneError if the discrete solver cannot run ``scene``."""
+    problem_of(scene)
 
 
-def potential_energy_J(chain: Chain, u: np.ndarray, exponent: float) -> float:
+def potential_energy_J(chain, u: np.ndarray, exponent: float) -> float:
     """Σ a·δⁿ over the closed contacts of displacement ``u`` (seed eq. 1.3)."""
     d = np.concatenate((u[:-1] - u[1:], [-u[0], u[-1]]))
     a = np.concatenate((chain.pair_strengths, [chain.wall_strength("head"), chain.wall_strength("tail")]))
@@ -94,59 +52,24 @@ def potential_energy_J(chain: Chain, u: np.ndarray, exponent: float) -> float:
     return float(np.sum(a[closed] * d[closed] ** exponent))
 
 
-def kernel_spec(scene: Scene, *, recording: bool) -> K.KernelSpec:
-    """The compile-time content of the kernel for a scene (only what it calls for)."""
-    series = set(scene.outputs.series) if recording else set()
-    wants_grains = bool(series & {"positions", "velocities", "kinetic_energy", "energy"})
+def kernel_spec(problem: ChainProblem, series=()) -> K.KernelSpec:
+    """The compile-time content of the kernel for a problem (only what it calls for)."""
+    wanted = set(series)
+    wants_grains = bool(wanted & {"positions", "velocities", "kinetic_energy", "energy"})
     return K.KernelSpec(
-        exponent=scene.contact.exponent,
-        lossy=scene.contact.restitution > 0.0,
-        switch=scene.contact.unloading_switch,
-        head_wall=scene.walls.head != "none",
-        tail_wall=scene.walls.tail != "none",
-        record=(2 if wants_grains else 1) if recording else 0,
-        record_forces="contact_forces" in series,
-        record_energy="energy" in series,
-        stop_at_peaks=(not recording) or scene.run.duration_us == "auto",
-        integrator=scene.run.integrator,
+        exponent=problem.exponent,
+        lossy=problem.lossy,
+        switch=problem.switch,
+        head_wall=problem.chain.head_wall != "none",
+        tail_wall=problem.chain.tail_wall != "none",
+        record=(2 if wants_grains else 1) if wanted else 0,
+        record_forces="contact_forces" in wanted,
+        record_energy="energy" in wanted,
+        stop_at_peaks=(not wanted) or problem.stop_at_peaks,
+        integrator=problem.integrator,
     )
 
 
-def choose_timestep(scene: Scene, chain: Chain) -> float:
-    """The scene's time step, or the automatic one; refuses unstable steps."""
-    v0 = scene.impact.velocity_m_s / 1000.0
-    n = scene.contact.exponent
-    limit = stability_limit_us(chain, v0, n)
-    if scene.run.timestep_us == "auto":
-        return auto_timestep_us(chain, v0, n, scene.run.contact_time_fraction)
-    dt = float(scene.run.timestep_us)
-    if dt > limit:
-        raise SceneError("run.timestep_us", f"{dt:g} µs is too large to be stable: must be ≤ {limit:.4g} µs "
-                                            "(a tenth of the shortest contact time)")
-    return dt
-
-
-def check_supported(scene: Scene) -> None:
-    """Refuse scenes the discrete kernels cannot run (one-line SceneErrors)."""
-    if scene.solver.kind != "discrete":
-        raise SceneError("solver.kind", f"the discrete solver runs only solver.kind = \"discrete\" (got {scene.solver.kind!r})")
-    if scene.run.integrator == "yoshida4" and scene.contact.restitution > 0:
-        raise SceneError("run.integrator", "yoshida4 takes only contact.restitution = 0 (its backward sub-step "
-                                           "would flip the loading/unloading test); use verlet")
-
-
-def step_count(scene: Scene, chain: Chain, dt: float) -> int:
-    """Steps of ``run.duration_us`` (or of the cap on an ``"auto"`` run) at step dt."""
-    if scene.run.duration_us == "auto":
-        times = contact_times_us(chain, scene.impact.velocity_m_s / 1000.0, scene.contact.exponent)
-        t_c = float(times.max()) if times.size else 1.0
-        duration = AUTO_DURATION_CONTACTS_PER_GRAIN * max(chain.grains, 1) * t_c
-    else:
-        duration = float(scene.run.duration_us)
-    return max(1, int(math.ceil(duration / dt - 1e-9)))
-
-
-@dataclass
 class KernelState:
     """The arrays a kernel integrates (kernel.py's arguments), at rest but for the head grain.
 
@@ -156,73 +79,53 @@ class KernelState:
     events the first-peak brackets; ke_in the input kinetic energy (J).
     """
 
-    u: np.ndarray
-    v: np.ndarray
-    acc: np.ndarray
-    k: np.ndarray
-    k_head: float
-    k_tail: float
-    inv_mass: np.ndarray
-    previous: np.ndarray
-    keep: float
-    forces: np.ndarray
-    events: np.ndarray
-    ke_in: float
+    def __init__(self, problem: ChainProblem):
+        chain, n_exp = problem.chain, problem.exponent
+        grains = chain.grains
+        self.u = np.zeros(grains)
+        self.v = np.zeros(grains)
+        self.v[0] = problem.v0_mm_us
+        self.acc = np.zeros(grains)
+        self.k = n_exp * chain.pair_strengths
+        self.k_head = n_exp * chain.wall_strength("head")
+        self.k_tail = n_exp * chain.wall_strength("tail")
+        self.inv_mass = 1.0 / chain.masses_mg
+        self.previous = new_history(grains + 1)
+        self.keep = 1.0 - problem.restitution
+        self.forces = np.zeros(grains + 1)
+        self.ke_in = problem.ke_in_J
+        self.events = np.zeros(K.EV_SIZE)
+        self.events[K.EV_THRESHOLD] = PEAK_THRESHOLD * self.ke_in
+        if grains == 1:  # the head is the tail: its kinetic energy peaks at t = 0
+            self.events[K.EV_KE_FOUND] = 1.0
 
     def contacts(self) -> tuple:
         """(k, k_head, k_tail, inv_mass, previous, keep), in the kernels' argument order."""
         return self.k, self.k_head, self.k_tail, self.inv_mass, self.previous, self.keep
 
 
-def initial_state(scene: Scene, chain: Chain) -> KernelState:
-    """All grains at rest and just touching; the head grain moves at the impact speed (seed §1.3.4)."""
-    grains, n_exp = chain.grains, scene.contact.exponent
-    v0 = scene.impact.velocity_m_s / 1000.0
-    v = np.zeros(grains)
-    v[0] = v0
-    ke_in = 0.5 * chain.masses_mg[0] * v0**2
-    events = np.zeros(K.EV_SIZE)
-    events[K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
-    if grains == 1:  # the head is the tail: its kinetic energy peaks at t = 0
-        events[K.EV_KE_FOUND] = 1.0
-    return KernelState(
-        u=np.zeros(grains), v=v, acc=np.zeros(grains),
-        k=n_exp * chain.pair_strengths, k_head=n_exp * chain.wall_strength("head"),
-        k_tail=n_exp * chain.wall_strength("tail"), inv_mass=1.0 / chain.masses_mg,
-        previous=new_history(grains + 1), keep=1.0 - scene.contact.restitution,
-        forces=np.zeros(grains + 1), events=events, ke_in=ke_in)
+def solve(scene: Scene, *, series=(), progress=None) -> Run:
+    """Integrate the scene's chain; ``series`` names the time series to record (outputs.series)."""
+    start_wall = time.perf_counter()
+    return integrate(problem_of(scene), scene, series=series, progress=progress, start_wall=start_wall)
 
 
-def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
-    """Integrate the scene's chain; ``recording`` keeps the scene's output series."""
-    check_supported(scene)
-    chain = chain_of(scene)
-    n_exp = scene.contact.exponent
-    v0 = scene.impact.velocity_m_s / 1000.0
-    dt = choose_timestep(scene, chain)
-    spec = kernel_spec(scene, recording=recording)
-
-    masses = chain.masses_mg
+def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, start_wall=None) -> Run:
+    """Run a translated problem (``scene`` is carried into the Run for the record only)."""
+    start_wall = time.perf_counter() if start_wall is None else start_wall
+    series = tuple(dict.fromkeys(("head_velocity",) + tuple(series))) if series else ()
+    chain, dt, nsteps = problem.chain, problem.dt_us, problem.steps
+    spec = kernel_spec(problem, series)
     grains = chain.grains
-    times = contact_times_us(chain, v0, n_exp)
-    nsteps = step_count(scene, chain, dt)
-
-    if recording:
-        if scene.outputs.interval_us == "auto":
-            interval = 0.05 * float(times.min()) if times.size else nsteps * dt / 2000.0
-        else:
-            interval = float(scene.outputs.interval_us)
-        rec_every = max(1, int(round(interval / dt)))
-    else:
-        rec_every = nsteps + 1
+    rec_every = max(1, int(round(problem.interval_us / dt))) if series else nsteps + 1
     rows = nsteps // rec_every + 1
     rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, grains, rows)
 
-    st = initial_state(scene, chain)
+    st = KernelState(problem)
     u, v, acc, forces, events, ke_in = st.u, st.v, st.acc, st.forces, st.events, st.ke_in
     k, k_head, k_tail, inv_mass, previous, keep = st.contacts()
 
-    integrate, accelerations = K.build_kernel(spec)
+    step_fn, accelerations = K.build_kernel(spec)
     accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces)
     if spec.record:
         if spec.record == 1:
@@ -231,8 +134,8 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
             rec_u[0], rec_v[0] = u, v
 
     # compile (or fetch) before timing: zero steps
-    integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, 0,
-              rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)
+    step_fn(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, 0,
+            rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, 0)
     done = 0
     kernel_s = 0.0
     interrupted = False
@@ -240,8 +143,8 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
         while done < nsteps:
             chunk = min(CHUNK_STEPS, nsteps - done)
             start = time.perf_counter()
-            last = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, chunk,
-                             rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, done)
+            last = step_fn(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, chunk,
+                           rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, done)
             kernel_s += time.perf_counter() - start
             stopped = last < done + chunk
             done = last
@@ -253,19 +156,23 @@ def solve(scene: Scene, *, recording: bool = False, progress=None) -> Result:
         interrupted = True
         log.warning("interrupted at t = %.6g µs; keeping the %d steps done", done * dt, done)
 
-    e_k, t_peak, f_out, t_f = refine_peaks(events, grains=grains, tail_mass_mg=masses[-1], ke_in_J=ke_in,
-                                           k_tail=k_tail, exponent=n_exp, dt_us=dt)
-    energy = 0.5 * float(np.sum(masses * v * v)) + potential_energy_J(chain, u, n_exp)
-    lossless = scene.contact.restitution == 0.0
-    energy_error = (energy - ke_in) / ke_in if lossless else None
-
-    warnings = first_peak_warnings(e_k, grains)
-    series = {}
-    if recording:
+    masses = chain.masses_mg
+    e_k, t_peak, f_out, t_f = first_peaks(events, grains=grains, tail_mass_mg=masses[-1], ke_in_J=ke_in,
+                                          k_tail=k_tail, exponent=problem.exponent, dt_us=dt)
+    energy = 0.5 * float(np.sum(masses * v * v)) + potential_energy_J(chain, u, problem.exponent)
+    energy_error = None if problem.lossy else (energy - ke_in) / ke_in
+    observables = Observables(KE_in_J=ke_in, E_K=e_k, t_peak_us=t_peak, F_out_kN=f_out, t_F_out_us=t_f,
+                              energy_error=energy_error, energy_final_J=energy)
+    recorded = {}
+    if series:
         used = done // rec_every + 1
-        series = _series(spec, chain, dt * rec_every, used, rec_u, rec_v, rec_f, rec_pe)
-    return Result(scene, chain, dt, done, kernel_s, ke_in, e_k, t_peak, f_out, t_f,
-                  energy_error, energy, series, interrupted, warnings)
+        recorded = recorded_series(series, spec, chain, dt * rec_every, used, rec_u, rec_v, rec_f, rec_pe)
+    cost = Cost(steps=done, dt_us=dt, kernel_s=kernel_s, wall_s=time.perf_counter() - start_wall,
+                grain_steps=done * grains)
+    details = {"grains": grains, "integrator": problem.integrator,
+               "ns_per_grain_step": 1e9 * kernel_s / max(done * grains, 1)}
+    return Run(NAME, scene, chain, observables, cost, recorded, details, interrupted,
+               tuple(first_peak_warnings(e_k, grains)))
 
 
 #: A first peak this close to the detection threshold is not a clear pulse.
@@ -285,19 +192,71 @@ def first_peak_warnings(e_k, grains: int) -> list[str]:
     return []
 
 
-def _series(spec, chain, interval, rows, rec_u, rec_v, rec_f, rec_pe) -> dict:
-    """Recorded arrays in output units: t_us, v_m_s, z_mm, ... (rows × columns)."""
-    out = {"t_us": interval * np.arange(rows)}
+def force_columns(grains: int) -> tuple[str, ...]:
+    """Contact-force column names in chain order: head wall, pairs, tail wall."""
+    return (("F_headwall_1_kN",) + tuple(f"F_{i + 1}_{i + 2}_kN" for i in range(grains - 1))
+            + (f"F_{grains}_tailwall_kN",))
+
+
+def recorded_series(wanted, spec, chain, interval, rows, rec_u, rec_v, rec_f, rec_pe) -> dict:
+    """The ``wanted`` recorded arrays as named :class:`Series` in output units (head_velocity first)."""
+    t = interval * np.arange(rows)
     v = rec_v[:rows]
-    out["head_v_m_s"] = 1000.0 * v[:, 0]
-    if spec.record == 2:
-        out["z_mm"] = chain.centres_mm[None, :] + rec_u[:rows]
-        out["v_m_s"] = 1000.0 * v
-        out["ke_J"] = 0.5 * chain.masses_mg[None, :] * v * v
+    n = chain.grains
+    labels = [str(i + 1) for i in range(n)]
+    out = {"head_velocity": Series("head_velocity", t, ("v_m_s",), M_S_PER_MM_US * v[:, 0])}
+    if "positions" in wanted:
+        out["positions"] = Series("positions", t, tuple(f"z_{i}_mm" for i in labels),
+                                  chain.centres_mm[None, :] + rec_u[:rows])
+    if "velocities" in wanted:
+        out["velocities"] = Series("velocities", t, tuple(f"v_{i}_m_s" for i in labels), M_S_PER_MM_US * v)
+    if "kinetic_energy" in wanted:
+        out["kinetic_energy"] = Series("kinetic_energy", t, tuple(f"ke_{i}_J" for i in labels),
+                                       0.5 * chain.masses_mg[None, :] * v * v)
     if spec.record_forces:
-        out["force_kN"] = rec_f[:rows]
+        f = rec_f[:rows]   # kernel layout: pairs, head wall, tail wall
+        chain_order = np.column_stack((f[:, n - 1], f[:, :n - 1], f[:, n]))
+        out["contact_forces"] = Series("contact_forces", t, force_columns(n), chain_order)
     if spec.record_energy:
         ke = 0.5 * np.sum(chain.masses_mg[None, :] * v * v, axis=1)
-        out["system_ke_J"] = ke
-        out["system_pe_J"] = rec_pe[:rows]
+        pe = rec_pe[:rows]
+        out["energy"] = Series("energy", t, ("KE_J", "PE_J", "E_J"), np.column_stack((ke, pe, ke + pe)))
     return out
+
+
+def solve_many(scenes) -> list[Run]:
+    """First-peak observables of many scenes through the batched kernel (batch.py), in the order given.
+
+    Each Run's cost carries its share of the batch's kernel time; ``details["lane_steps"]``
+    its share of the lane-rows the kernel swept.
+    """
+    start = time.perf_counter()
+    problems = [problem_of(s) for s in scenes]
+    outcomes, timing = solve_problems(problems)
+    count = max(len(problems), 1)
+    wall = (time.perf_counter() - start) / count
+    runs = []
+    for scene, problem, o in zip(scenes, problems, outcomes):
+        obs = Observables(KE_in_J=o.KE_in_J, E_K=o.E_K, t_peak_us=o.t_peak_us, F_out_kN=o.F_out_kN,
+                          t_F_out_us=o.t_F_out_us)
+        cost = Cost(steps=o.steps, dt_us=o.dt_us, kernel_s=timing.kernel_s / count, wall_s=wall,
+                    grain_steps=o.steps * problem.chain.grains)
+        runs.append(Run(NAME, scene, problem.chain, obs, cost, {},
+                        {"grains": problem.chain.grains, "lane_steps": timing.lane_steps / count}))
+    return runs
+
+
+def batch_key(scene: Scene) -> tuple:
+    """Scenes with the same key can share a batch of :func:`solve_many` (same N and compiled kernel)."""
+    return ChainSetup.of(problem_of(scene)).group
+
+
+def cost_estimate(scene: Scene) -> float:
+    """A cheap guess at a scene's work (grain-steps to its first peaks), for ordering batches."""
+    setup = ChainSetup.of(problem_of(scene))
+    return setup.estimated_steps() * setup.grains
+
+
+def prepare(scene: Scene) -> None:
+    """Compile (or load) the batched kernel a scene needs, e.g. before forking workers."""
+    prepare_kernel(ChainSetup.of(problem_of(scene)))

@@ -1,13 +1,9 @@
 """The automatic time step: a fixed fraction of the shortest contact time.
 
-For a power-law contact V = a·δⁿ between bodies of reduced mass m* closing at
-speed v, energy conservation gives the maximum overlap and the duration:
-
-    δ_m = (m* v² / (2a))^(1/n),   t_c = 2 I(n)·δ_m / v,
-    I(n) = ∫₀¹ du/√(1 − uⁿ) = √π·Γ(1 + 1/n)/Γ(1/2 + 1/n).
-
-For Hertz (n = 5/2, a = 2/(5D)·√R*) this is t_c = 2.868·(m*²/(R*·E*²·v))^(1/5)
-(PHYSICS.md). The closing speed of every contact is taken as the highest
+The contact time of every pair and wall of the chain is that of an isolated
+collision of its reduced mass, t_c = 2·I(n)·δ_m/v with δ_m = (m*v²/(2a))^(1/n)
+(:func:`taperchain.model.hertz.contact_time_us`; for Hertz
+t_c = 2.868·(m*²/(R*·E*²·v))^(1/5)). The closing speed of every contact is taken as the highest
 grain speed the lossless hard-sphere cascade predicts (seed eq. 2.5:
 v_{i+1} = 2 m_i/(m_i + m_{i+1})·v_i, never below the impact speed), which is
 conservative: t_c ∝ v^(−(n−2)/n) shrinks only weakly with speed.
@@ -15,7 +11,7 @@ conservative: t_c ∝ v^(−(n−2)/n) shrinks only weakly with speed.
 ``dt = fraction × min t_c``. The default fraction (``run.contact_time_fraction``,
 1/1500) keeps E_K within 1e-6 of a dt = 1e-5 µs run for the seed's whole
 chapter-2 grid and the decorated chains of chapter 3 (``taperchain accuracy``
-and ``tests/discrete/test_timestep.py`` show it).
+and ``tests/discrete/test_accuracy.py`` show it).
 
 Units: mm, µs, mg.
 """
@@ -25,14 +21,8 @@ import math
 
 import numpy as np
 
-from .chain import Chain
-
-
-def contact_time_us(reduced_mass_mg: float, strength: float, speed_mm_us: float, exponent: float) -> float:
-    """Duration of one isolated collision with potential a·δⁿ (formula above)."""
-    integral = math.sqrt(math.pi) * math.gamma(1.0 + 1.0 / exponent) / math.gamma(0.5 + 1.0 / exponent)
-    overlap = (reduced_mass_mg * speed_mm_us**2 / (2.0 * strength)) ** (1.0 / exponent)
-    return 2.0 * integral * overlap / speed_mm_us
+from taperchain.model.chain import Chain
+from taperchain.model.hertz import contact_time_us
 
 
 def cascade_speeds(masses_mg: np.ndarray, speed_mm_us: float) -> np.ndarray:

@@ -30,14 +30,14 @@ from __future__ import annotations
 import numpy as np
 
 from discrete.hardsphere import simple_lossless
-from discrete.solver import solve
-from taperchain.scene import load_scene
+from taperchain.model.scene import load_scene
+from taperchain.solvers import solve
 
 
 def transmitted_energy(grains: int, tapers) -> dict[str, np.ndarray]:
     """E_K of the soft (Hertz) chain and its hard-sphere bound for each taper q."""
     base = load_scene(overrides=[f"chain.grains={grains}"])
-    soft = np.array([solve(base.replace(**{"chain.taper": float(q)})).E_K for q in tapers])
+    soft = np.array([solve(base.replace(**{"chain.taper": float(q)})).observables.E_K for q in tapers])
     hard = simple_lossless(grains, np.asarray(tapers))
     return {"q": np.asarray(tapers), "soft": soft, "hard": hard}
 

@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 from discrete.odeint import solve_ivp_chain
-from discrete.solver import solve
-from taperchain.scene import load_scene
+from taperchain.model.scene import load_scene
+from taperchain.solvers import solve
 
 SCENE = ["chain.grains=15", "chain.taper=0.05", "contact.restitution=0.05", "chain.material=SiC"]
 
@@ -34,11 +34,11 @@ SCENE = ["chain.grains=15", "chain.taper=0.05", "contact.restitution=0.05", "cha
 def switch_errors(fractions, *, overrides=SCENE) -> dict[str, np.ndarray]:
     """|E_K − E_K,ref| for each time-step fraction and both switches."""
     scene = load_scene(overrides=list(overrides))
-    reference = solve_ivp_chain(scene, rtol=1e-12)["E_K"]
+    reference = solve_ivp_chain(scene, rtol=1e-12).observables.E_K
     errors = {}
     for switch in ("seed", "located"):
         errors[switch] = np.array([
-            abs(solve(scene.replace(**{"run.contact_time_fraction": f, "contact.unloading_switch": switch})).E_K
+            abs(solve(scene.replace(**{"run.contact_time_fraction": f, "contact.unloading_switch": switch})).observables.E_K
                 - reference) for f in fractions])
     return errors
 

@@ -1,11 +1,14 @@
-"""From a validated plan to a generated gmsh mesh: geometry, size fields, meshing.
+"""From a validated plan to a generated gmsh mesh (and its files): geometry, size fields, meshing.
 
-The caller owns the gmsh session (:func:`meshes.session.gmsh_session`) and
-validates first (:func:`meshes.sizing.plan_mesh`), so nothing here sees bad input.
+:func:`generate` works in the caller's gmsh session
+(:func:`meshes.session.gmsh_session`); :func:`build` owns one and writes the
+files. The caller validates first (:func:`meshes.sizing.plan_mesh`), so
+nothing here sees bad input.
 """
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from .geometry import ChainMesh, axisymmetric_chain, solid_chain
 from .sizing import MeshPlan, apply_size_fields
@@ -26,3 +29,42 @@ def generate(gmsh, chain, plan: MeshPlan) -> tuple[ChainMesh, float]:
     start = time.perf_counter()
     model.mesh.generate(plan.dim)
     return chain_mesh, time.perf_counter() - start
+
+
+def build(request, plan: MeshPlan, *, out: Path | None, preview: bool = True) -> dict:
+    """Mesh the plan; with ``out`` write the files of :mod:`meshes.export` (all or nothing).
+
+    Returns the summary (statistics and meshing time).
+    """
+    from .session import gmsh_session
+    from .stats import measure
+
+    chain = request.chain
+    with gmsh_session() as gmsh:
+        chain_mesh, seconds = generate(gmsh, chain, plan)
+        stats = measure(gmsh.model, chain_mesh, plan, chain)
+        summary = {"model": chain_mesh.symmetry, "grains": chain.grains, "estimated_cells": plan.estimated_cells,
+                   **stats.to_dict(), "mesh_s": seconds}
+        if out is not None:
+            _write(gmsh, out, request, plan, chain_mesh, stats, preview, summary)
+    summary.pop("group_counts")
+    return summary
+
+
+def _write(gmsh, out, request, plan, chain_mesh, stats, preview, summary) -> None:
+    from taperchain.output import staged_directory
+
+    from . import export
+
+    chain = request.chain
+    with staged_directory(out) as stage:
+        export.write_msh(gmsh, stage / "mesh.msh")
+        export.write_xdmf(stage / "mesh.msh", stage, chain_mesh.dim)
+        export.write_description(stage / "mesh.json", export.describe(chain_mesh, plan, chain, stats, request.source))
+        if preview:
+            from .preview import render
+
+            focus = plan.contacts[1] if chain.grains > 1 else plan.contacts[0]
+            render(stage / "preview.png", stage / "mesh.msh", dim=chain_mesh.dim,
+                   focus_z_mm=focus.z_mm, patch_mm=focus.patch_mm, contact_radius_mm=focus.radius_mm)
+        summary["files"] = sorted(p.name for p in stage.iterdir())

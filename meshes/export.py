@@ -10,15 +10,14 @@ Files (all in one directory)::
 Both XDMF files share the node array (2-D: x = r, y = z, no third
 coordinate), the layout ``dolfinx.io.XDMFFile.read_mesh`` / ``read_meshtags``
 expects (read facets.xdmf's tags after ``create_connectivity(tdim − 1, tdim)``).
-With dolfinx ≥ 0.9 the live gmsh model converts directly:
-:func:`to_dolfinx` (awaiting Debian 13; dolfinx is not installable here).
+The FEM converts the live gmsh model itself (fem/, DOLFINx 0.11
+``dolfinx.io.gmsh.model_to_mesh``); these files are for other tools.
 """
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from taperchain.errors import UnavailableError
 from taperchain.output import atomic_write_text
 
 CELL_TYPES = {2: ("triangle", "line"), 3: ("tetra", "triangle")}
@@ -46,7 +45,7 @@ def write_xdmf(msh_path: str | Path, directory: str | Path, dim: int) -> dict:
     return counts
 
 
-def describe(chain_mesh, plan, chain, stats, scene) -> dict:
+def describe(chain_mesh, plan, chain, stats, source: str) -> dict:
     """The JSON description fem/ reads next to the mesh (lengths mm, masses mg)."""
     walls = {}
     for end, contact in (("head", plan.contacts[0]), ("tail", plan.contacts[-1])):
@@ -57,7 +56,7 @@ def describe(chain_mesh, plan, chain, stats, scene) -> dict:
         "model": chain_mesh.symmetry,
         "coordinates": "x = r, y = z (axisymmetric)" if chain_mesh.dim == 2 else "x, y, z; chain axis z",
         "model_fraction": plan.model_fraction,
-        "scene": scene.source,
+        "scene": source,
         "radii_mm": chain.radii_mm.tolist(),
         "centres_mm": chain.centres_mm.tolist(),
         "material": {"name": chain.material.name, "density_mg_mm3": chain.material.density_mg_mm3,
@@ -74,21 +73,3 @@ def describe(chain_mesh, plan, chain, stats, scene) -> dict:
 
 def write_description(path: str | Path, description: dict) -> None:
     atomic_write_text(path, json.dumps(description, indent=1) + "\n")
-
-
-def to_dolfinx(model, comm=None, *, gdim: int):
-    """(mesh, cell_tags, facet_tags) from the live gmsh model via dolfinx ≥ 0.9 ``gmshio``.
-
-    Written for dolfinx 0.9 (``dolfinx.io.gmshio.model_to_mesh``); Debian 12 ships
-    only dolfinx 0.5, so this path awaits Debian 13 and is not exercised by the tests
-    (they read the exported .msh / XDMF back with meshio instead).
-    """
-    try:
-        from dolfinx.io import gmshio
-        from mpi4py import MPI
-    except ImportError as exc:
-        raise UnavailableError(f"dolfinx ≥ 0.9 is needed to convert the mesh ({exc})") from None
-    result = gmshio.model_to_mesh(model, comm or MPI.COMM_WORLD, 0, gdim=gdim)
-    if hasattr(result, "mesh"):  # dolfinx ≥ 0.10 returns a MeshData
-        return result.mesh, result.cell_tags, result.facet_tags
-    return result[0], result[1], result[2]

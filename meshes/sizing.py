@@ -1,12 +1,15 @@
 """Element sizes: where the mesh is fine, how fine, and checks that it can be built.
 
 Every contact (head end, each neighbour pair, tail end) gets an expected Hertz
-contact radius at the impact speed v (PHYSICS.md, "Useful closed forms")::
+contact radius at the impact speed v (:mod:`taperchain.model.hertz`)::
 
     δ_max = (15 m* v² / (16 E* √R*))^{2/5},   a = √(R* δ_max),   E* = 3/(4D)
 
 with m*, R* the reduced mass and radius of the pair (a grain on a wall:
-m* = m, R* = R; a rigid wall halves the compliance, E* → 2E*). Around each
+m* = m, R* = R; a rigid wall halves the compliance, E* → 2E*).
+
+The one translation from a scene is :meth:`MeshRequest.of`; below it the
+builders see only the request's typed ``[mesh]`` section, chain and speed. Around each
 contact pole the element size is h_contact (auto: a / ELEMENTS_PER_CONTACT_RADIUS)
 out to the distance max(a, 2 h_contact), then grows linearly by ``mesh.grading`` per mm up to the
 bulk size of the body (auto: R / BULK_DIVISIONS[dim]); gmsh Distance +
@@ -29,6 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from taperchain.errors import SceneError
+from taperchain.model import hertz
+from taperchain.model.chain import Chain
+from taperchain.model.scene import MeshKeys, Scene, chain_of
+from taperchain.model.units import mm_us
 
 #: Auto h_contact = a / this (about 10 elements across the contact radius, FEM_NOTES.md).
 ELEMENTS_PER_CONTACT_RADIUS = 10.0
@@ -101,37 +108,57 @@ class MeshPlan:
         return {"full": 1.0, "half": 0.5, "quarter": 0.25}.get(self.symmetry, 1.0)
 
 
+@dataclass(frozen=True)
+class MeshRequest:
+    """What a chain mesh is made from.
+
+    settings : the scene's ``[mesh]`` keys (None = auto).
+    chain : the spheres and walls.
+    speed_mm_us : the impact speed, which sets the expected contact radii.
+    radii_key : the scene key that sets the radii (named in errors).
+    source : where the request came from (recorded in mesh.json).
+    """
+
+    settings: MeshKeys
+    chain: Chain
+    speed_mm_us: float
+    radii_key: str = "chain.taper"
+    source: str = ""
+
+    @classmethod
+    def of(cls, scene: Scene) -> "MeshRequest":
+        """A scene's mesh request."""
+        key = {"custom": "chain.radii_mm", "decorated": "chain.interstitial"}.get(scene.chain.kind, "chain.taper")
+        return cls(scene.mesh, chain_of(scene), mm_us(scene.impact.velocity_m_s), key, scene.source)
+
+
 def hertz_contact_radius_mm(*, reduced_mass_mg: float, reduced_radius_mm: float,
                             contact_modulus_GPa: float, speed_mm_us: float) -> float:
-    """a = √(R* δ_max), δ_max = (15 m* v² / (16 E* √R*))^{2/5} (PHYSICS.md)."""
-    delta = (15.0 * reduced_mass_mg * speed_mm_us**2
-             / (16.0 * contact_modulus_GPa * math.sqrt(reduced_radius_mm))) ** 0.4
-    return math.sqrt(reduced_radius_mm * delta)
+    """a = √(R* δ_max) of an isolated Hertz collision (:mod:`taperchain.model.hertz`)."""
+    a = hertz.strength(reduced_radius_mm, 0.75 / contact_modulus_GPa)
+    return hertz.contact_radius_mm(reduced_radius_mm, hertz.max_overlap_mm(reduced_mass_mg, a, speed_mm_us))
 
 
-def plan_mesh(scene, chain) -> MeshPlan:
-    """The sizes, patches and walls of ``scene``'s mesh; raises SceneError for what cannot be meshed."""
-    m = scene.mesh
+def plan_mesh(request: MeshRequest) -> MeshPlan:
+    """The sizes, patches and walls of the requested mesh; raises SceneError for what cannot be meshed."""
+    m, chain = request.settings, request.chain
     dim = m.dim
-    if dim == 2 and "mesh.symmetry" in scene.explicit and m.symmetry != "full":
-        raise SceneError("mesh.symmetry", f"only for mesh.dim = 3 (the 2-D model is axisymmetric); got {m.symmetry!r}")
     radii = chain.radii_mm
-    _check_representable(scene, chain)
+    _check_representable(request)
     r_min = float(radii.min())
-    if m.h_contact_mm != "auto" and m.h_contact_mm > r_min:
+    if m.h_contact_mm is not None and m.h_contact_mm > r_min:
         raise SceneError("mesh.h_contact_mm", f"must be in (0, {r_min:.6g}] mm, the smallest grain radius (got {m.h_contact_mm:g})")
-    if m.h_bulk_mm != "auto":
+    if m.h_bulk_mm is not None:
         if m.h_bulk_mm > r_min:
             raise SceneError("mesh.h_bulk_mm", f"must be in (0, {r_min:.6g}] mm, the smallest grain radius (got {m.h_bulk_mm:g}); "
                              '"auto" scales it with each grain')
-        if m.h_contact_mm != "auto" and m.h_bulk_mm < m.h_contact_mm:
+        if m.h_contact_mm is not None and m.h_bulk_mm < m.h_contact_mm:
             raise SceneError("mesh.h_bulk_mm", f"must be ≥ mesh.h_contact_mm = {m.h_contact_mm:g} (got {m.h_bulk_mm:g})")
         h_bulk = np.full(chain.grains, float(m.h_bulk_mm))
     else:
         h_bulk = radii / BULK_DIVISIONS[dim]
-    contacts = tuple(_contacts(scene, chain, h_bulk))
-    walls = tuple(_wall_size(scene, chain, contacts[k], radii[i], end)
-                  for k, i, end in ((0, 0, "head"), (-1, -1, "tail")))
+    contacts = tuple(_contacts(request, h_bulk))
+    walls = tuple(_wall_size(m, contacts[k], radii[i], end) for k, i, end in ((0, 0, "head"), (-1, -1, "tail")))
     symmetry = m.symmetry if dim == 3 else "axisymmetric"
     plan = MeshPlan(dim, symmetry, contacts, h_bulk, walls, m.grading, 0)
     cells = estimate_cells(plan, chain)
@@ -141,10 +168,10 @@ def plan_mesh(scene, chain) -> MeshPlan:
     return MeshPlan(dim, symmetry, contacts, h_bulk, walls, m.grading, cells)
 
 
-def _check_representable(scene, chain) -> None:
+def _check_representable(request: MeshRequest) -> None:
     """Touching, non-overlapping spheres whose sizes OpenCASCADE can hold together."""
+    chain, key = request.chain, request.radii_key
     radii = chain.radii_mm
-    key = {"custom": "chain.radii_mm", "decorated": "chain.interstitial"}.get(scene.chain.kind, "chain.taper")
     if radii.min() < MIN_RADIUS_RATIO * radii.max():
         raise SceneError(key, f"radii from {radii.min():.3g} to {radii.max():.3g} mm: the mesher needs "
                          f"smallest/largest ≥ {MIN_RADIUS_RATIO:g}")
@@ -155,13 +182,14 @@ def _check_representable(scene, chain) -> None:
                          "the mesher needs spheres that touch without overlap")
 
 
-def _contacts(scene, chain, h_bulk):
+def _contacts(request: MeshRequest, h_bulk):
     """N + 1 contacts, head end first (see :class:`Contact`)."""
+    chain = request.chain
     radii, masses, z = chain.radii_mm, chain.masses_mg, chain.centres_mm
     e_star = chain.material.contact_modulus_GPa
-    speed = scene.impact.velocity_m_s / 1000.0
-    factor = scene.mesh.patch_factor
-    h_fixed = scene.mesh.h_contact_mm
+    speed = request.speed_mm_us
+    factor = request.settings.patch_factor
+    h_fixed = request.settings.h_contact_mm
     n = chain.grains
     ends = {-1: chain.head_wall, n: chain.tail_wall}
     for left in range(-1, n):
@@ -178,17 +206,17 @@ def _contacts(scene, chain, h_bulk):
             z_pole = z[i] - radii[i] if left < 0 else z[i] + radii[i]
         a = hertz_contact_radius_mm(reduced_mass_mg=m_red, reduced_radius_mm=r_red,
                                     contact_modulus_GPa=modulus, speed_mm_us=speed)
-        h = a / ELEMENTS_PER_CONTACT_RADIUS if h_fixed == "auto" else float(h_fixed)
+        h = a / ELEMENTS_PER_CONTACT_RADIUS if h_fixed is None else float(h_fixed)
         h = min(h, *(h_bulk[g] for g in grains))
         patch = min(factor * a, PATCH_MAX_FRACTION * min(radii[g] for g in grains))
         yield Contact(left, right, kind, float(z_pole), a, float(h), float(patch), kind != "none")
 
 
-def _wall_size(scene, chain, contact: Contact, radius: float, end: str) -> float:
+def _wall_size(settings: MeshKeys, contact: Contact, radius: float, end: str) -> float:
     """Depth and half-width of an elastic wall block (0 for rigid and none)."""
     if contact.kind != "elastic":
         return 0.0
-    size = 2.0 * radius if scene.mesh.wall_size_mm == "auto" else float(scene.mesh.wall_size_mm)
+    size = 2.0 * radius if settings.wall_size_mm is None else float(settings.wall_size_mm)
     if size <= 1.5 * contact.patch_mm:
         raise SceneError("mesh.wall_size_mm", f"the {end} wall block must be wider than 1.5 × its contact patch, "
                          f"{1.5 * contact.patch_mm:.4g} mm (got {size:g})")

@@ -36,18 +36,18 @@ def scaled(plan: MeshPlan, chain, *, contact: float, bulk: float) -> MeshPlan:
     return replace(new, estimated_cells=estimate_cells(new, chain))
 
 
-def study_plans(scene, chain, plan) -> list[tuple[float, float, MeshPlan]]:
+def study_plans(chain, plan, *, max_elements: int) -> list[tuple[float, float, MeshPlan]]:
     """(contact scale, bulk scale, plan) of both sweeps; SceneError if one is too large to mesh."""
     pairs = [(s, 1.0) for s in CONTACT_SCALES] + [(1.0, s) for s in BULK_SCALES[plan.dim] if s != 1.0]
     plans = [(c, b, scaled(plan, chain, contact=c, bulk=b)) for c, b in pairs]
     worst = max(p.estimated_cells for _, _, p in plans)
-    if worst > scene.mesh.max_elements:
+    if worst > max_elements:
         raise SceneError("mesh.max_elements", f"the finest study mesh would have about {worst:.3g} cells "
-                         f"(> {scene.mesh.max_elements}); coarsen the scene's mesh sizes or raise mesh.max_elements")
+                         f"(> {max_elements}); coarsen the scene's mesh sizes or raise mesh.max_elements")
     return plans
 
 
-def run_study(scene, chain, plan, out: Path) -> list[dict]:
+def run_study(chain, plan, out: Path, *, max_elements: int) -> list[dict]:
     """Mesh every study plan, write study.csv + study.png to ``out``; returns the rows."""
     from taperchain.output import staged_directory, write_csv
 
@@ -56,7 +56,7 @@ def run_study(scene, chain, plan, out: Path) -> list[dict]:
     from .stats import measure
 
     rows = []
-    for contact, bulk, p in study_plans(scene, chain, plan):
+    for contact, bulk, p in study_plans(chain, plan, max_elements=max_elements):
         with gmsh_session() as gmsh:
             chain_mesh, seconds = generate(gmsh, chain, p)
             stats = measure(gmsh.model, chain_mesh, p, chain)

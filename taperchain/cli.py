@@ -17,12 +17,12 @@ import sys
 from .errors import SceneError, UnavailableError
 
 COMMANDS = {
-    "run": ("taperchain.run", "run one scene (default: the built-in scene)"),
-    "sweep": ("discrete.sweep", "parameter sweep over scene keys (resumable, parallel)"),
+    "run": ("taperchain.commands.run", "run one scene (default: the built-in scene)"),
+    "sweep": ("taperchain.commands.sweep", "parameter sweep over scene keys (resumable, parallel)"),
     "figures": ("comparisons.figures", "regenerate the seed's figures (PNG + PDF + CSV)"),
     "accuracy": ("comparisons.accuracy", "accuracy versus wall time of every solver knob"),
-    "bench": ("discrete.bench", "speed benchmark of the discrete solver"),
-    "mesh": ("meshes.command", "gmsh model of a scene's chain (axisymmetric or 3-D)"),
+    "bench": ("taperchain.commands.bench", "speed benchmarks (ratios measured in one run)"),
+    "mesh": ("taperchain.commands.mesh", "gmsh model of a scene's chain (axisymmetric or 3-D)"),
     "compare": ("comparisons.head_velocity", "head-particle velocity of two runs: RMS difference (seed Fig. 4.4)"),
 }
 

@@ -3,6 +3,7 @@
 :func:`staged_directory` collects a run's files in a hidden sibling folder and
 moves them into place only when the run finished, so bad input or a crash
 never leaves partial output; each file is replaced atomically (``os.replace``).
+A target that cannot be created is a one-line error naming ``--out``.
 """
 from __future__ import annotations
 
@@ -15,14 +16,21 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import SceneError
+
 
 @contextlib.contextmanager
 def staged_directory(target: str | Path):
     """Yield a temporary folder; on success its files replace those in ``target``."""
     target = Path(target)
     parent = target.resolve().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        if target.exists() and not target.is_dir():
+            raise NotADirectoryError(f"{target} exists and is not a directory")
+        stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    except OSError as exc:
+        raise SceneError("--out", f"cannot write into {target}: {exc.strerror or exc}") from None
     try:
         yield stage
         target.mkdir(parents=True, exist_ok=True)

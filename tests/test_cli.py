@@ -45,7 +45,13 @@ BAD = [
     (["--set", "run.timestep_us=0"], "run.timestep_us", "(0.0,"),
     (["--set", "chain.material=unobtainium"], "chain.material", "allowed: SiC, Ti6Al4V, Cu, steel"),
     (["--set", "chain.material=Sic"], "chain.material", "did you mean 'SiC'"),
-    (["--set", "chain.material={E_GPa=100, nu=0.7, density_kg_m3=4000}"], "chain.material", "nu must be in"),
+    (["--set", "material.nu=0.7"], "material.nu", "(-1.0, 0.5)"),
+    (["--set", "material.E_GPa=-3"], "material.E_GPa", "(0.0, 10000.0)"),
+    (["--set", "mesh.dim=3"], "mesh.dim", "applies to the fem solver only"),
+    (["--set", "effects.plasticity=linear"], "effects.plasticity", "applies to the fem solver only"),
+    (["--set", "solver.kind=fem", "--set", "contact.exponent=3"], "contact.exponent",
+     "applies to the discrete solver only"),
+    (["--set", "outputs.series=['fields']"], "outputs.series", "not a series of the discrete solver"),
     (["--set", "walls.tail=soft"], "walls.tail", "allowed: elastic, rigid, none"),
     (["--set", "impact.end=middle"], "impact.end", "allowed: large, small"),
     (["--set", "chain.kind=custom"], "chain.radii_mm", "required"),
@@ -84,6 +90,20 @@ def test_bad_scene_file(capsys, tmp_path):
     assert code == 2 and "not valid TOML" in err and len(err.strip().splitlines()) == 1
     code, _, err = cli(capsys, "run", str(tmp_path / "missing.toml"))
     assert code == 2 and "not found" in err
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"\xff\xfe\x00\x81 not text")
+    code, _, err = cli(capsys, "run", str(binary))
+    assert code == 2 and "not a text (UTF-8) file" in err and len(err.strip().splitlines()) == 1
+    code, _, err = cli(capsys, "run", str(tmp_path))
+    assert code == 2 and "is a directory" in err and "Traceback" not in err
+
+
+def test_unwritable_output_is_one_line(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    code, _, err = cli(capsys, "run", "--out", str(blocker / "sub" / "out"))
+    assert code == 2 and err.startswith("taperchain: error: --out") and len(err.strip().splitlines()) == 1
+    assert "Traceback" not in err
 
 
 def test_fem_request_is_refused_cleanly(capsys, tmp_path):
@@ -136,7 +156,7 @@ def test_out_writes_series_with_units(capsys, tmp_path):
         header = next(csv.reader(fh))
     assert header == ["t_us", "KE_J", "PE_J", "E_J"]
     # the scene record is itself a valid scene that reproduces the run
-    from taperchain.scene import load_scene
+    from taperchain.model.scene import load_scene
     again = load_scene(tmp_path / "o" / "scene.toml")
     assert again.contact.restitution == 0.05 and again.chain.material == "SiC"
 

@@ -22,17 +22,19 @@ import logging
 
 import numpy as np
 
+from taperchain.model.chain import Chain
+from taperchain.model.hertz import peak_force_kN
+from taperchain.model.units import mm_us
+
+from ..solver import solve
+
 log = logging.getLogger(__name__)
 
 
 def direct_hit_force_kN(chain, speed_mm_us: float, exponent: float) -> float:
     """F_in of the module docstring (kN): the head grain hitting the tail wall directly."""
-    from discrete.chain import Chain
-
     head = Chain(chain.radii_mm[:1], chain.material, "none", chain.tail_wall if chain.tail_wall != "none" else "elastic")
-    a = head.wall_strength("tail")
-    overlap = (chain.masses_mg[0] * speed_mm_us**2 / (2.0 * a)) ** (1.0 / exponent)
-    return exponent * a * overlap ** (exponent - 1.0)
+    return peak_force_kN(chain.masses_mg[0], head.wall_strength("tail"), speed_mm_us, exponent)
 
 
 def surface(base_scene, axes: dict[str, list]) -> dict[str, np.ndarray]:
@@ -41,19 +43,18 @@ def surface(base_scene, axes: dict[str, list]) -> dict[str, np.ndarray]:
     Returns arrays of shape (len(values₁), len(values₂), …) in the order of
     ``axes``; points that have no first peak (none expected) are NaN.
     """
-    from discrete.solver import solve
-
     keys = list(axes)
     shape = tuple(len(axes[k]) for k in keys)
     e_k, f_out, f_n = (np.full(shape, np.nan) for _ in range(3))
     for index in itertools.product(*(range(s) for s in shape)):
         scene = base_scene.replace(**{k: axes[k][i] for k, i in zip(keys, index)})
-        result = solve(scene)
-        if result.E_K is not None:
-            e_k[index] = result.E_K
-        if result.F_out_kN is not None:
-            f_out[index] = result.F_out_kN
-            f_in = direct_hit_force_kN(result.chain, scene.impact.velocity_m_s / 1000.0, scene.contact.exponent)
-            f_n[index] = result.F_out_kN / f_in
+        run = solve(scene)
+        o = run.observables
+        if o.E_K is not None:
+            e_k[index] = o.E_K
+        if o.F_out_kN is not None:
+            f_out[index] = o.F_out_kN
+            f_in = direct_hit_force_kN(run.chain, mm_us(scene.impact.velocity_m_s), scene.contact.exponent)
+            f_n[index] = o.F_out_kN / f_in
     log.info("surface over %s: %d runs", ", ".join(keys), e_k.size)
     return {"E_K": e_k, "F_out_kN": f_out, "F_N": f_n}

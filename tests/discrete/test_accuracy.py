@@ -9,7 +9,7 @@ import pytest
 from discrete.accuracy import fitted_order
 from discrete.odeint import solve_ivp_chain
 from discrete.solver import solve
-from taperchain.scene import load_scene
+from taperchain.model.scene import load_scene
 
 LOSSY = ["contact.restitution=0.05", 'chain.material="SiC"']
 
@@ -19,24 +19,24 @@ def test_verlet_is_second_order():
     # on fractions 1/100 … 1/800 the E_K error is 3e-6 … 5e-8, far above that floor;
     # measured slope 2.00
     scene = load_scene()
-    ref = solve_ivp_chain(scene, rtol=1e-13)["E_K"]
+    ref = solve_ivp_chain(scene, rtol=1e-13).observables.E_K
     fractions = np.array([1 / 100, 1 / 200, 1 / 400, 1 / 800])
-    err = [abs(solve(scene.replace(**{"run.contact_time_fraction": f})).E_K - ref) for f in fractions]
+    err = [abs(solve(scene.replace(**{"run.contact_time_fraction": f})).observables.E_K - ref) for f in fractions]
     assert 1.8 < fitted_order(fractions, err, floor=1e-12) < 2.2
 
 
 def test_ode_and_verlet_agree_lossless():
     # default scene at the automatic step: measured |ΔE_K| = 4.8e-8 (Verlet's O(dt²) error)
     scene = load_scene()
-    assert solve_ivp_chain(scene, rtol=1e-12)["E_K"] == pytest.approx(solve(scene).E_K, abs=1e-7)
+    assert solve_ivp_chain(scene, rtol=1e-12).observables.E_K == pytest.approx(solve(scene).observables.E_K, abs=1e-7)
 
 
 def test_ode_and_verlet_agree_lossy():
     # with the located unloading switch (restitution.py) lossy Verlet is second order:
     # at the automatic step |ΔE_K| against the event-located ODE is a few 1e-9 … 1e-8
     scene = load_scene(overrides=LOSSY)
-    ode = solve_ivp_chain(scene, rtol=1e-12)["E_K"]
-    assert ode == pytest.approx(solve(scene).E_K, abs=1e-7)
+    ode = solve_ivp_chain(scene, rtol=1e-12).observables.E_K
+    assert ode == pytest.approx(solve(scene).observables.E_K, abs=1e-7)
 
 
 def test_lossy_verlet_order_seed_switch_first_located_second():
@@ -44,12 +44,12 @@ def test_lossy_verlet_order_seed_switch_first_located_second():
     # (measured slope 0.91 on 1/1000 … 1/30000); the located switch restores second
     # order (measured 2.14 on the same fractions)
     scene = load_scene(overrides=LOSSY)
-    ref = solve_ivp_chain(scene, rtol=1e-12)["E_K"]
+    ref = solve_ivp_chain(scene, rtol=1e-12).observables.E_K
     fractions = np.array([1 / 1000, 1 / 3000, 1 / 10000, 1 / 30000])
 
     def order(switch):
         err = [abs(solve(scene.replace(**{"run.contact_time_fraction": f,
-                                          "contact.unloading_switch": switch})).E_K - ref)
+                                          "contact.unloading_switch": switch})).observables.E_K - ref)
                for f in fractions]
         return fitted_order(fractions, err, floor=1e-11)
 
@@ -61,18 +61,18 @@ def test_rk_events_beat_no_events_lossy():
     # locating the unloading switches restores the method's accuracy: DOP853 at rtol 1e-10
     # misses E_K by 2e-10 with events and 3.5e-9 without (against DOP853 at 1e-13)
     scene = load_scene(overrides=LOSSY)
-    ref = solve_ivp_chain(scene, rtol=1e-13)["E_K"]
-    with_events = abs(solve_ivp_chain(scene, rtol=1e-10)["E_K"] - ref)
-    without = abs(solve_ivp_chain(scene, rtol=1e-10, events=False)["E_K"] - ref)
+    ref = solve_ivp_chain(scene, rtol=1e-13).observables.E_K
+    with_events = abs(solve_ivp_chain(scene, rtol=1e-10).observables.E_K - ref)
+    without = abs(solve_ivp_chain(scene, rtol=1e-10, events=False).observables.E_K - ref)
     assert with_events < 1e-9 < without
 
 
 def test_ode_energy_conserved():
     # lossless, rtol 1e-13: the energy balance closes (measured 2.3e-12; 3.7e-10 at rtol 1e-12)
     out = solve_ivp_chain(load_scene(overrides=["chain.grains=20", "chain.taper=0"]), rtol=1e-13)
-    assert abs(out["energy_error"]) < 1e-10
+    assert abs(out.observables.energy_error) < 1e-10
     # seed prefactor A of eq. 2.17: E_K(N=20, q=0) ≈ 0.3554
-    assert out["E_K"] == pytest.approx(0.3554, abs=1e-4)
+    assert out.observables.E_K == pytest.approx(0.3554, abs=1e-4)
 
 
 @pytest.mark.parametrize("overrides", [
@@ -86,5 +86,5 @@ def test_auto_timestep_within_1e6(overrides):
     # 1.5e-11 and, for the strongly tapered lossy chain with the located switch, ~4e-9
     # (the seed's switch misses there by 5.1e-6 and would need a fraction of ~1/10000)
     scene = load_scene(overrides=overrides)
-    fine = solve(scene.replace(**{"run.timestep_us": 1e-5})).E_K
-    assert solve(scene).E_K == pytest.approx(fine, abs=1e-6)
+    fine = solve(scene.replace(**{"run.timestep_us": 1e-5})).observables.E_K
+    assert solve(scene).observables.E_K == pytest.approx(fine, abs=1e-6)

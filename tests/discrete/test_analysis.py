@@ -7,13 +7,13 @@ from discrete.analysis import (fit_gaussian, fit_power_law, gaussian, half_perio
 from discrete.analysis.fluctuations import fit_fluctuation_decay, fluctuation_model
 from discrete.analysis.weibull import fit_ek_model, seed_ek_model
 from discrete.solver import solve
-from taperchain.scene import chain_of, load_scene
+from taperchain.model.scene import chain_of, load_scene
 
 
 def _record(overrides, duration_us, interval_us, series):
     scene = load_scene(overrides=overrides + [f"run.duration_us={duration_us}", f"outputs.interval_us={interval_us}",
                                               f"outputs.series={series!r}"])
-    return solve(scene, recording=True)
+    return solve(scene, series=scene.outputs.series)
 
 
 @pytest.mark.parametrize("exponent", [2.5, 4.0])
@@ -22,7 +22,8 @@ def test_virial_mean_kinetic_energy(exponent):
     # |⟨KE⟩/(n/(n+2)) − 1| is 2.5 % after 250 µs for n = 4, < 0.2 % after
     # 1000 µs and < 0.15 % after 2000 µs for both n; 2000 µs keeps a margin.
     r = _record(["chain.grains=10", "chain.taper=0", f"contact.exponent={exponent}"], 2000.0, 0.5, ["energy"])
-    mean = time_average(r.series["system_ke_J"], r.series["t_us"]) / r.KE_in_J
+    energy = r.series["energy"]
+    mean = time_average(energy.column("KE_J"), energy.t_us) / r.observables.KE_in_J
     assert mean == pytest.approx(virial_kinetic_fraction(exponent), rel=0.01)  # eq. 2.11, 1 % as asked
 
 
@@ -37,7 +38,8 @@ def test_half_period_law(exponent):
         exact = half_period_exact_us(chain.masses_mg[0], chain.wall_strength("tail"), v / 1000.0, exponent)
         r = _record(["chain.grains=1", f"contact.exponent={exponent}", f"impact.velocity_m_s={v}"],
                     4.2 * exact, exact / 1000.0, ["positions"])
-        measured = half_periods_us(r.series["t_us"], r.series["z_mm"][:, 0] - r.chain.centres_mm[0])[:4]
+        z = r.series["positions"]
+        measured = half_periods_us(z.t_us, z.values[:, 0] - r.chain.centres_mm[0])[:4]
         # Verlet at dt = 1/1500 of a contact plus linear interpolation of the
         # crossings at 1/1000: agreement far better than 1e-4 of the integral.
         assert measured == pytest.approx(exact, rel=1e-4)
@@ -82,5 +84,5 @@ def test_seed_model_matches_simulation_at_n20():
     # its corners; measured differences are < 2e-3 (absolute) on the whole
     # N = 20 grid, the seed's own roughness ("minor timestep errors").
     for q, w in ((0, 0.0), (10, 0.0), (0, 0.1), (10, 0.1)):
-        e_k = solve(load_scene(overrides=["chain.grains=20", f"chain.taper={q / 100}", f"contact.restitution={w}"])).E_K
+        e_k = solve(load_scene(overrides=["chain.grains=20", f"chain.taper={q / 100}", f"contact.restitution={w}"])).observables.E_K
         assert e_k == pytest.approx(float(seed_ek_model(q, w)), abs=3e-3)

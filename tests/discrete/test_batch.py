@@ -2,9 +2,10 @@
 import numpy as np
 import pytest
 
-from discrete.batch import W, setup_of, solve_batch
-from discrete.solver import solve
-from taperchain.scene import load_scene
+from discrete.batch import W, solve_problems
+from discrete.problem import problem_of
+from discrete.solver import solve, solve_many
+from taperchain.model.scene import load_scene
 
 # One scene per row: chain kinds x restitution x walls x exponent x integrator,
 # chosen so that every branch of the batched kernel is taken at least once.
@@ -35,7 +36,7 @@ CASES = [
 @pytest.fixture(scope="module")
 def pairs():
     scenes = [load_scene(overrides=o) for _, o in CASES]
-    outcomes, timing = solve_batch([setup_of(s) for s in scenes])
+    outcomes, timing = solve_problems([problem_of(s) for s in scenes])
     return [(name, solve(s), o) for (name, _), s, o in zip(CASES, scenes, outcomes)], timing
 
 
@@ -45,11 +46,11 @@ def test_batch_equals_single_chain_kernel_to_rounding(pairs):
     # peak force left open) changes E_K, F_out, t_peak only at rounding level.
     results, _ = pairs
     for name, single, batch in results:
-        assert batch.steps == single.steps, name
-        assert batch.dt_us == single.dt_us, name
-        assert batch.KE_in_J == pytest.approx(single.KE_in_J, rel=1e-15), name
+        assert batch.steps == single.cost.steps, name
+        assert batch.dt_us == single.cost.dt_us, name
+        assert batch.KE_in_J == pytest.approx(single.observables.KE_in_J, rel=1e-15), name
         for field in ("E_K", "F_out_kN", "t_peak_us", "t_F_out_us"):
-            a, b = getattr(single, field), getattr(batch, field)
+            a, b = getattr(single.observables, field), getattr(batch, field)
             if a is None:
                 assert b is None, (name, field)
             else:
@@ -59,7 +60,7 @@ def test_batch_equals_single_chain_kernel_to_rounding(pairs):
 def test_no_tail_wall_has_no_force_peak(pairs):
     results, _ = pairs
     name, single, batch = results[2]
-    assert single.F_out_kN is None and batch.F_out_kN is None and batch.E_K is not None
+    assert single.observables.F_out_kN is None and batch.F_out_kN is None and batch.E_K is not None
 
 
 def test_timing_counts_grain_steps_like_the_solver(pairs):
@@ -74,10 +75,11 @@ def test_many_chains_of_one_group_keep_their_order_and_seed_values():
     # 0.3554 (prefactor A of eq. 2.17), and E_K falls with the taper.
     tapers = np.round(np.linspace(0.0, 0.1, 2 * W + 3), 6)
     scenes = [load_scene(overrides=["chain.grains=20", f"chain.taper={q}"]) for q in tapers[::-1]]
-    outcomes, _ = solve_batch([setup_of(s) for s in scenes])
-    e_k = np.array([o.E_K for o in outcomes])[::-1]
+    runs = solve_many(scenes)
+    assert [r.scene for r in runs] == scenes
+    e_k = np.array([r.observables.E_K for r in runs])[::-1]
     assert e_k[0] == pytest.approx(0.3554, abs=1e-4)
     assert np.all(np.diff(e_k) < 0)
     # spot-check the middle one against the single-chain solver
     middle = len(tapers) // 2
-    assert e_k[middle] == pytest.approx(solve(scenes[len(tapers) - 1 - middle]).E_K, rel=1e-12)
+    assert e_k[middle] == pytest.approx(solve(scenes[len(tapers) - 1 - middle]).observables.E_K, rel=1e-12)

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from discrete import hardsphere as hs
-from discrete.chain import Chain, decorated_radii, simple_radii
+from taperchain.model.chain import Chain, decorated_radii, simple_radii
 from discrete.eventdriven import simulate
 from discrete.hsa_compare import hsa_versus_numeric
-from discrete.materials import MATERIALS
+from taperchain.model.materials import MATERIALS
 
 TI = MATERIALS["Ti6Al4V"]
 EXACT = 1e-12  # closed form vs event-driven: both are a few dozen float operations

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from discrete import kernel as K
+from discrete.contact_law import FORCE_LAW_FLOOR, open_below
 from discrete.solver import solve
-from taperchain.scene import chain_of, load_scene
+from taperchain.model.scene import chain_of, load_scene
 
 
 def scene(*overrides):
@@ -16,8 +17,8 @@ def scene(*overrides):
 def test_open_below_is_force_floor():
     # δ_open^(n−1) = 1e-200 exactly up to rounding of the power (Hertz: 1e-133.3 mm)
     for n in (2.0, 2.5, 3.0, 7.0, 20.0):
-        assert K.open_below(n) ** (n - 1.0) == pytest.approx(K.FORCE_LAW_FLOOR, rel=1e-12)
-    assert K.open_below(2.5) < 1e-130
+        assert open_below(n) ** (n - 1.0) == pytest.approx(FORCE_LAW_FLOOR, rel=1e-12)
+    assert open_below(2.5) < 1e-130
 
 
 def test_precursor_has_no_subnormals():
@@ -50,38 +51,40 @@ def test_precursor_has_no_subnormals():
     (["chain.kind=decorated", "chain.interstitial=0.3", "chain.grains=5", "chain.taper=0.1"], 0.0953, 1e-4),
 ])
 def test_seed_values(overrides, seed_value, tol):
-    assert solve(scene(*overrides)).E_K == pytest.approx(seed_value, abs=tol)
+    assert solve(scene(*overrides)).observables.E_K == pytest.approx(seed_value, abs=tol)
 
 
 def test_matches_cpp_transcription_value():
     # benchmarks/seed_taperchain.cpp (the seed's Appendix A program, pow() per contact) at
     # dt = 1e-3 µs gives E_K = 0.35547709224310164; same physics and dt: rounding only
     r = solve(scene("chain.grains=20", "chain.taper=0", "run.timestep_us=0.001"))
-    assert r.E_K == pytest.approx(0.35547709224310164, abs=1e-12)
+    assert r.observables.E_K == pytest.approx(0.35547709224310164, abs=1e-12)
 
 
 def test_single_grain_between_walls_bounces_elastically():
     # N = 1 (no pairs): the grain bounces between the walls; energy is conserved to the
     # Verlet error (measured 1e-7 at the auto step) and it comes back with −v0 (to 1e-4)
-    r = solve(scene("chain.grains=1", "run.duration_us=200", "outputs.series=[\"velocities\",\"energy\"]"),
-              recording=True)
-    v = r.series["v_m_s"][:, 0]
+    r = solve(scene("chain.grains=1", "run.duration_us=200"), series=("velocities", "energy"))
+    v = r.series["velocities"].values[:, 0]
     assert v.min() == pytest.approx(-10.0, rel=1e-4)
-    assert abs(r.energy_error) < 1e-6
+    assert abs(r.observables.energy_error) < 1e-6
 
 
 def test_recorded_forces_layout():
-    # column N−1 is the head wall, N the tail wall, i < N−1 the pair (i, i+1); each force is
+    # columns in chain order: head wall, the pairs (i, i+1), tail wall, named so; each force is
     # n·a·δ^(n−1) of the recorded positions (to rounding, 1e-9 of the largest force)
     s = scene("chain.grains=6", "chain.taper=0.05", "run.duration_us=200",
               "outputs.series=[\"positions\",\"contact_forces\"]")
-    r = solve(s, recording=True)
+    r = solve(s, series=s.outputs.series)
     chain = r.chain
-    u = r.series["z_mm"] - chain.centres_mm[None, :]
-    d = np.concatenate((u[:, :-1] - u[:, 1:], -u[:, :1], u[:, -1:]), axis=1)
-    a = np.concatenate((chain.pair_strengths, [chain.wall_strength("head"), chain.wall_strength("tail")]))
+    u = r.series["positions"].values - chain.centres_mm[None, :]
+    d = np.concatenate((-u[:, :1], u[:, :-1] - u[:, 1:], u[:, -1:]), axis=1)
+    a = np.concatenate(([chain.wall_strength("head")], chain.pair_strengths, [chain.wall_strength("tail")]))
     expected = 2.5 * a[None, :] * np.where(d > 0, d, 0.0) ** 1.5
-    f = r.series["force_kN"]
+    forces = r.series["contact_forces"]
+    assert forces.columns[0] == "F_headwall_1_kN" and forces.columns[2] == "F_2_3_kN"
+    assert forces.columns[-1] == "F_6_tailwall_kN"
+    f = forces.values
     assert f.max() > 0.1
     assert np.max(np.abs(f - expected)) < 1e-9 * f.max()
     assert not math.isnan(f.sum())

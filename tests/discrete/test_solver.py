@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from discrete.solver import solve
-from discrete.timestep import contact_time_us
-from taperchain.scene import load_scene
+from taperchain.model.hertz import contact_time_us
+from taperchain.model.scene import load_scene
 
 
 def scene(*overrides):
@@ -13,7 +13,8 @@ def scene(*overrides):
 
 
 def run(*overrides, recording=False):
-    return solve(scene(*overrides), recording=recording)
+    s = scene(*overrides)
+    return solve(s, series=s.outputs.series if recording else ())
 
 
 # --------------------------------------------------------------------------
@@ -28,8 +29,8 @@ def test_lossless_energy_is_conserved_over_a_long_run():
     for fraction in (1 / 1500, 1 / 6000):
         r = run("run.duration_us=1000", "outputs.series=['energy']",
                 f"run.contact_time_fraction={fraction}", recording=True)
-        e = r.series["system_ke_J"] + r.series["system_pe_J"]
-        errors.append(np.max(np.abs(e - r.KE_in_J)) / r.KE_in_J)
+        e = r.series["energy"].column("E_J")
+        errors.append(np.max(np.abs(e - r.observables.KE_in_J)) / r.observables.KE_in_J)
     assert errors[0] < 1e-5
     assert errors[0] / errors[1] == pytest.approx(16.0, rel=0.25)
 
@@ -37,7 +38,7 @@ def test_lossless_energy_is_conserved_over_a_long_run():
 def test_momentum_is_conserved_without_walls():
     r = run("walls.head=none", "walls.tail=none", "run.duration_us=300",
             "outputs.series=['velocities']", recording=True)
-    p = (r.chain.masses_mg[None, :] * r.series["v_m_s"]).sum(axis=1)
+    p = (r.chain.masses_mg[None, :] * r.series["velocities"].values).sum(axis=1)
     # round-off only: forces act in equal and opposite pairs
     assert np.max(np.abs(p - p[0])) / abs(p[0]) < 1e-12
 
@@ -45,7 +46,7 @@ def test_momentum_is_conserved_without_walls():
 def test_newtons_cradle_two_identical_grains_exchange_velocities():
     r = run("chain.grains=2", "chain.taper=0", "walls.head=none", "walls.tail=none",
             "run.duration_us=60", "outputs.series=['velocities']", recording=True)
-    v_head, v_tail = r.series["v_m_s"][-1]
+    v_head, v_tail = r.series["velocities"].values[-1]
     # equal masses, elastic central impact: complete exchange (Verlet error ~1e-11)
     assert abs(v_head) < 1e-8 * 10.0
     assert v_tail == pytest.approx(10.0, rel=1e-9)
@@ -54,7 +55,7 @@ def test_newtons_cradle_two_identical_grains_exchange_velocities():
 def test_lossy_contacts_only_remove_energy():
     r = run("chain.material=SiC", "contact.restitution=0.05", "run.duration_us=400",
             "outputs.series=['energy']", recording=True)
-    e = r.series["system_ke_J"] + r.series["system_pe_J"]
+    e = r.series["energy"].column("E_J")
     assert e[-1] < 0.9 * e[0]                       # a lot is dissipated in 400 µs
     assert np.all(np.diff(e) < 1e-6 * e[0])         # and nothing is created (Verlet noise ~1e-7)
 
@@ -69,15 +70,15 @@ def test_single_grain_on_a_wall_matches_hertz_contact_time(wall, stiffening):
             "run.timestep_us=0.001", "outputs.series=['positions']", "outputs.interval_us=0.001",
             recording=True)
     c = r.chain
-    u = r.series["z_mm"][:, 0] - c.centres_mm[0]
-    t = r.series["t_us"]
+    u = r.series["positions"].values[:, 0] - c.centres_mm[0]
+    t = r.series["positions"].t_us
     i = np.nonzero((u[:-1] > 0) & (u[1:] <= 0))[0][0]
     t_contact = t[i] + (t[i + 1] - t[i]) * u[i] / (u[i] - u[i + 1])
     m, radius = c.masses_mg[0], c.radii_mm[0]
     e_star = stiffening * c.material.contact_modulus_GPa  # rigid wall: D/2, E* doubles
     hertz = 2.868 * (m * m / (radius * e_star**2 * 0.01)) ** 0.2   # PHYSICS.md
     assert t_contact == pytest.approx(hertz, rel=1e-3)
-    # and the exact constant 2·I(5/2)·(15/16)^(2/5) = 2.86827 (timestep.py) to 1e-5
+    # and the exact constant 2·I(5/2)·(15/16)^(2/5) = 2.86827 (taperchain.model.hertz) to 1e-5
     exact = contact_time_us(m, c.wall_strength("tail"), 0.01, 2.5)
     assert t_contact == pytest.approx(exact, rel=1e-5)
 
@@ -88,23 +89,23 @@ def test_single_grain_on_a_wall_matches_hertz_contact_time(wall, stiffening):
 
 def test_seed_monodisperse_N20_prefactor():
     # eq. 2.17 prefactor A = 0.35544 = E_K(N=20, q=0, ω=0)
-    assert run("chain.grains=20", "chain.taper=0").E_K == pytest.approx(0.3554, abs=5e-4)
+    assert run("chain.grains=20", "chain.taper=0").observables.E_K == pytest.approx(0.3554, abs=5e-4)
 
 
 def test_seed_three_grains_about_forty_percent():
     # §2.3.2: N = 3, q = 0 transmits "approximately 40 %"
-    assert run("chain.grains=3", "chain.taper=0").E_K == pytest.approx(0.40, abs=0.02)
+    assert run("chain.grains=3", "chain.taper=0").observables.E_K == pytest.approx(0.40, abs=0.02)
 
 
 def test_seed_decorated_chain_about_ten_percent():
     # §3.3.1: decorated f = 0.3, N = 5, q_d = 0.1 transmits "about 10 %"
     r = run("chain.kind=decorated", "chain.grains=5", "chain.taper=0.1", "chain.interstitial=0.3")
-    assert r.E_K == pytest.approx(0.10, abs=0.01)
+    assert r.observables.E_K == pytest.approx(0.10, abs=0.01)
 
 
 def test_tapering_absorbs():
     # seed Fig. 2.8: E_K falls with q at fixed N
-    values = [run("chain.grains=15", f"chain.taper={q}").E_K for q in (0.0, 0.05, 0.10)]
+    values = [run("chain.grains=15", f"chain.taper={q}").observables.E_K for q in (0.0, 0.05, 0.10)]
     assert values[0] > values[1] > values[2]
 
 
@@ -113,21 +114,21 @@ def test_tapering_absorbs():
 
 
 def test_E_K_independent_of_material():
-    a = run("chain.material=SiC").E_K
-    b = run("chain.material=Ti6Al4V").E_K
+    a = run("chain.material=SiC").observables.E_K
+    b = run("chain.material=Ti6Al4V").observables.E_K
     assert a == pytest.approx(b, abs=1e-6)
 
 
 def test_E_K_independent_of_grain_size():
-    a = run("chain.head_radius_mm=5.0").E_K
-    b = run("chain.head_radius_mm=0.5").E_K
+    a = run("chain.head_radius_mm=5.0").observables.E_K
+    b = run("chain.head_radius_mm=0.5").observables.E_K
     assert a == pytest.approx(b, abs=1e-6)
 
 
 def test_F_out_scales_as_hertz_similarity():
     # not invariant, but F ∝ R² at fixed speed and material for n = 5/2
-    a = run("chain.head_radius_mm=5.0").F_out_kN
-    b = run("chain.head_radius_mm=0.5").F_out_kN
+    a = run("chain.head_radius_mm=5.0").observables.F_out_kN
+    b = run("chain.head_radius_mm=0.5").observables.F_out_kN
     assert a / b == pytest.approx(100.0, rel=1e-6)
 
 
@@ -137,19 +138,21 @@ def test_F_out_scales_as_hertz_similarity():
 
 def test_first_peak_runs_stop_at_the_peaks():
     r = run()
+    o, dt = r.observables, r.cost.dt_us
     # stopped within one step after the tail-wall force peak, long before the cap
-    assert r.steps * r.dt_us == pytest.approx(r.t_F_out_us, abs=2 * r.dt_us)
-    assert r.t_peak_us < r.t_F_out_us
+    assert r.cost.steps * dt == pytest.approx(o.t_F_out_us, abs=2 * dt)
+    assert o.t_peak_us < o.t_F_out_us
 
 
 def test_hertz_kernel_has_no_pow_and_general_exponent_has():
     from discrete.kernel import build_kernel
+    from discrete.problem import problem_of
     from discrete.solver import kernel_spec
 
     def llvm(*overrides):
         s = scene(*overrides)
         solve(s)  # compiles the kernel for this scene
-        integrate, _ = build_kernel(kernel_spec(s, recording=False))
+        integrate, _ = build_kernel(kernel_spec(problem_of(s)))
         return "\n".join(integrate.inspect_llvm().values())
 
     hertz = llvm("contact.exponent=2.5")
@@ -160,12 +163,12 @@ def test_hertz_kernel_has_no_pow_and_general_exponent_has():
 def test_peak_refinement_is_independent_of_step_phase():
     # The Hermite refinement makes E_K insensitive to where steps fall: two
     # nearby steps give the same E_K to the O(dt²) integration error only.
-    a = run("run.timestep_us=0.004").E_K
-    b = run("run.timestep_us=0.0041").E_K
+    a = run("run.timestep_us=0.004").observables.E_K
+    b = run("run.timestep_us=0.0041").observables.E_K
     assert a == pytest.approx(b, abs=1e-7)
 
 
 def test_small_end_impact_uses_growing_radii():
     r = run("impact.end=small", "chain.taper=0.05", "chain.grains=5")
     assert np.allclose(r.chain.radii_mm, 5.0 * 1.05 ** np.arange(5))
-    assert 0 < r.E_K < 1
+    assert 0 < r.observables.E_K < 1

@@ -10,10 +10,12 @@ from pathlib import Path
 import pytest
 
 from discrete.solver import solve
-from discrete.sweep import parse_axis, read_table, run_sweep
+from taperchain.sweep.engine import run_sweep
+from taperchain.sweep.grid import parse_axis
+from taperchain.sweep.table import read_table
 from taperchain.cli import main as cli
 from taperchain.errors import SceneError
-from taperchain.scene import load_scene
+from taperchain.model.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -93,10 +95,10 @@ def test_rows_are_the_single_chain_solver_with_seed_materials_and_a_sidecar(tmp_
                                           f"chain.taper={r[col['chain.taper']]}",
                                           f"contact.restitution={w}", f'chain.material="{material}"']))
         # same kernel arithmetic (test_batch.py): equal to rounding
-        assert float(r[col["E_K"]]) == pytest.approx(ref.E_K, rel=1e-12)
-        assert float(r[col["F_out_kN"]]) == pytest.approx(ref.F_out_kN, rel=1e-12)
-        assert int(r[col["steps"]]) == ref.steps
-        assert float(r[col["dt_us"]]) == ref.dt_us
+        assert float(r[col["E_K"]]) == pytest.approx(ref.observables.E_K, rel=1e-12)
+        assert float(r[col["F_out_kN"]]) == pytest.approx(ref.observables.F_out_kN, rel=1e-12)
+        assert int(r[col["steps"]]) == ref.cost.steps
+        assert float(r[col["dt_us"]]) == ref.cost.dt_us
     meta = json.loads((tmp_path / "s.json").read_text())
     assert meta["command"] == ["taperchain", "sweep", "(test)"] and meta["complete"]
     assert set(meta["versions"]) == {"python", "numpy", "numba", "taperchain"}

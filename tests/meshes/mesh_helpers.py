@@ -7,9 +7,9 @@ import numpy as np
 
 from meshes.build import generate
 from meshes.session import gmsh_session
-from meshes.sizing import plan_mesh
+from meshes.sizing import MeshRequest, plan_mesh
 from meshes.stats import _group_elements, measure
-from taperchain.scene import chain_of, load_scene
+from taperchain.model.scene import load_scene
 
 COARSE_2D = ("mesh.h_contact_mm=0.1", "mesh.h_bulk_mm=0.8")
 COARSE_3D = ("mesh.dim=3", "mesh.h_contact_mm=0.3", "mesh.h_bulk_mm=1.0")
@@ -18,8 +18,9 @@ COARSE_3D = ("mesh.dim=3", "mesh.h_contact_mm=0.3", "mesh.h_bulk_mm=1.0")
 def mesh(*overrides, keep_elements: bool = False):
     """Scene, chain, plan, ChainMesh, MeshStats and (optionally) node coordinates and group elements."""
     scene = load_scene(overrides=list(overrides))
-    chain = chain_of(scene)
-    plan = plan_mesh(scene, chain)
+    request = MeshRequest.of(scene)
+    chain = request.chain
+    plan = plan_mesh(request)
     with gmsh_session() as gmsh:
         chain_mesh, seconds = generate(gmsh, chain, plan)
         stats = measure(gmsh.model, chain_mesh, plan, chain)

@@ -1,13 +1,14 @@
 """Bad input: one line naming the key, exit status 2, nothing written."""
+import dataclasses
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from meshes.sizing import plan_mesh
+from meshes.sizing import MeshRequest, plan_mesh
 from taperchain.cli import main as cli_main
 from taperchain.errors import SceneError
-from taperchain.scene import chain_of, load_scene
+from taperchain.model.scene import load_scene
 
 
 @pytest.mark.parametrize("setting, key", [
@@ -30,14 +31,14 @@ def test_cli_rejects_with_one_line_naming_the_key_and_writes_nothing(tmp_path, c
 def test_bulk_smaller_than_contact_size_is_rejected():
     scene = load_scene(overrides=["mesh.h_contact_mm=0.5", "mesh.h_bulk_mm=0.2"])
     with pytest.raises(SceneError) as info:
-        plan_mesh(scene, chain_of(scene))
+        plan_mesh(MeshRequest.of(scene))
     assert info.value.key == "mesh.h_bulk_mm"
 
 
 def test_too_many_elements_is_refused_before_meshing():
     scene = load_scene(overrides=["mesh.dim=3", "chain.grains=400", "chain.taper=0.0"])
     with pytest.raises(SceneError) as info:
-        plan_mesh(scene, chain_of(scene))
+        plan_mesh(MeshRequest.of(scene))
     assert info.value.key == "mesh.max_elements"
 
 
@@ -47,7 +48,7 @@ def test_overlapping_spheres_are_not_representable():
     scene = load_scene(overrides=["chain.kind=custom", "chain.radii_mm=[1.0, 1.0]"])
     overlapping = SimpleNamespace(radii_mm=np.array([1.0, 1.0]), centres_mm=np.array([1.0, 2.9]))
     with pytest.raises(SceneError) as info:
-        plan_mesh(scene, overlapping)
+        plan_mesh(dataclasses.replace(MeshRequest.of(scene), chain=overlapping))
     assert info.value.key == "chain.radii_mm" and "overlap" in str(info.value)
 
 

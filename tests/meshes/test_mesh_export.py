@@ -7,18 +7,16 @@ import numpy as np
 import pytest
 from mesh_helpers import COARSE_2D, COARSE_3D
 
-from meshes.command import build
-from meshes.export import CELL_TYPES, to_dolfinx
-from meshes.sizing import plan_mesh
+from meshes.build import build
+from meshes.export import CELL_TYPES
+from meshes.sizing import MeshRequest, plan_mesh
 from taperchain.cli import main as cli_main
-from taperchain.errors import UnavailableError
-from taperchain.scene import chain_of, load_scene
+from taperchain.model.scene import load_scene
 
 
 def _write(tmp_path, *overrides, preview=False):
-    scene = load_scene(overrides=list(overrides))
-    chain = chain_of(scene)
-    return build(scene, chain, plan_mesh(scene, chain), out=tmp_path, preview=preview)
+    request = MeshRequest.of(load_scene(overrides=list(overrides)))
+    return build(request, plan_mesh(request), out=tmp_path, preview=preview)
 
 
 def _counts_by_tag(tags_array):
@@ -46,29 +44,6 @@ def test_msh_and_xdmf_read_back_with_the_counts_and_tags_of_gmsh(tmp_path, overr
     assert _counts_by_tag(cells.cell_data["cell_tags"][0]) == expected
     assert _counts_by_tag(facets.cell_data["facet_tags"][0]) == expected_facets
     assert np.array_equal(cells.cells_dict[cell_type], msh.cells_dict[cell_type])
-
-
-def test_gmshio_conversion_gives_the_same_counts_or_says_why_it_cannot(tmp_path):
-    # dolfinx ≥ 0.9 is not installable on Debian 12: there the path must report
-    # itself unavailable; with dolfinx (Debian 13) the counts must match gmsh's.
-    from meshes.build import generate
-    from meshes.session import gmsh_session
-    from meshes.stats import measure
-
-    scene = load_scene(overrides=["chain.grains=2", *COARSE_2D])
-    chain = chain_of(scene)
-    plan = plan_mesh(scene, chain)
-    with gmsh_session() as gmsh:
-        chain_mesh, _ = generate(gmsh, chain, plan)
-        stats = measure(gmsh.model, chain_mesh, plan, chain)
-        try:
-            mesh, cell_tags, facet_tags = to_dolfinx(gmsh.model, gdim=2)
-        except UnavailableError as exc:
-            assert "dolfinx" in str(exc)
-            return
-    assert mesh.topology.index_map(2).size_global == stats.cells
-    assert mesh.geometry.index_map().size_global == stats.nodes
-    assert _counts_by_tag(cell_tags.values) == {t: stats.group_counts[n] for n, (d, t) in chain_mesh.groups.items() if d == 2}
 
 
 def test_same_scene_gives_identical_files(tmp_path):

@@ -1,19 +1,15 @@
-"""Chain geometry: radii, masses, initial positions, contact strengths.
+"""Chain geometry: radii, masses, initial positions and contact strengths.
 
 Seed §2.2 (simple tapered chain, STC), §3.1 and Appendix B (decorated, DTC),
 §1.3.4 (walls as spheres of infinite radius). Grains are numbered from the
 impacted (head) end, index 0, to the tail, index N−1; the chain axis z points
-from head to tail. All grains start at rest and just touching.
+from head to tail; the head grain touches the head wall's plane z = 0. All
+grains start at rest and just touching.
 
-Contact law (seed eq. 1.3-1.6): the overlap δ of a pair gives the potential
-V = a·δⁿ and the force F = n·a·δ^(n−1), with
-
-    a = 2/(5D)·√(R_i R_j /(R_i + R_j)),  D = 3/2·(1 − ν²)/E,
-
-the same prefactor for every exponent n (the seed's `strenghtfac`). A wall is
-a sphere of infinite radius: a_wall = 2/(5D)·√R for an elastic wall of the
-grains' material; a rigid wall keeps only the grain's compliance (D/2), so
-a_rigid = 2·a_elastic.
+The contact strength of every pair and wall is the seed's a = 2/(5D)·√R*
+(:func:`taperchain.model.hertz.strength`): a pair has R* = R_i R_j/(R_i + R_j)
+and the same-material D; an elastic wall R* = R and the same D; a rigid wall
+keeps only the grain's compliance (D/2), so a_rigid = 2·a_elastic.
 
 Units: mm, mg, kN.
 """
@@ -24,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import hertz
 from .materials import Material
 
 WALL_KINDS = ("elastic", "rigid", "none")
@@ -71,20 +68,39 @@ class Chain:
         return float(2.0 * self.radii_mm.sum())
 
     @property
+    def pair_radii_mm(self) -> np.ndarray:
+        """(N−1,) reduced radius R* of each neighbour pair (i, i+1)."""
+        r = self.radii_mm
+        return r[:-1] * r[1:] / (r[:-1] + r[1:])
+
+    @property
+    def pair_masses_mg(self) -> np.ndarray:
+        """(N−1,) reduced mass m* of each neighbour pair."""
+        m = self.masses_mg
+        return m[:-1] * m[1:] / (m[:-1] + m[1:])
+
+    @property
     def pair_strengths(self) -> np.ndarray:
         """(N−1,) a of each neighbour pair (i, i+1), kN/mm^n."""
-        r = self.radii_mm
-        reduced = r[:-1] * r[1:] / (r[:-1] + r[1:])
-        return 2.0 / (5.0 * self.material.compliance_mm2_kN) * np.sqrt(reduced)
+        return hertz.strength(self.pair_radii_mm, self.material.compliance_mm2_kN)
+
+    def wall_kind(self, end: str) -> str:
+        return self.head_wall if end == "head" else self.tail_wall
+
+    def wall_compliance(self, end: str) -> float:
+        """D of the grain–wall contact at ``end`` (inf where there is no wall)."""
+        kind = self.wall_kind(end)
+        if kind == "none":
+            return math.inf
+        d = self.material.compliance_mm2_kN
+        return d if kind == "elastic" else 0.5 * d
 
     def wall_strength(self, end: str) -> float:
         """a of the head or tail wall contact (0 where there is no wall)."""
-        kind = self.head_wall if end == "head" else self.tail_wall
-        radius = self.radii_mm[0] if end == "head" else self.radii_mm[-1]
-        if kind == "none":
+        if self.wall_kind(end) == "none":
             return 0.0
-        elastic = 2.0 / (5.0 * self.material.compliance_mm2_kN) * math.sqrt(radius)
-        return elastic if kind == "elastic" else 2.0 * elastic
+        radius = self.radii_mm[0] if end == "head" else self.radii_mm[-1]
+        return float(hertz.strength(radius, self.wall_compliance(end)))
 
 
 def simple_radii(grains: int, taper: float, head_radius_mm: float, *, small_end: bool = False) -> np.ndarray:

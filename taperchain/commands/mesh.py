@@ -11,10 +11,10 @@ scene at several h_contact and h_bulk and writes ``study.csv`` + ``study.png``
 from __future__ import annotations
 
 import json
-import logging
 from pathlib import Path
 
-log = logging.getLogger(__name__)
+from taperchain.errors import SceneError
+from taperchain.model.scene import load_scene
 
 
 def add_arguments(parser) -> None:
@@ -28,60 +28,24 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    from taperchain.errors import SceneError
-    from taperchain.scene import chain_of, load_scene
-
-    from .sizing import plan_mesh
+    from meshes.sizing import MeshRequest, plan_mesh
 
     scene = load_scene(args.scene, args.overrides)
-    chain = chain_of(scene)
-    plan = plan_mesh(scene, chain)
+    request = MeshRequest.of(scene)
+    plan = plan_mesh(request)
     if args.study:
         if args.out is None:
             raise SceneError("--study", "needs --out DIR for study.csv and study.png")
-        from .study import run_study
+        from meshes.study import run_study
 
-        rows = run_study(scene, chain, plan, Path(args.out))
+        rows = run_study(request.chain, plan, Path(args.out), max_elements=scene.mesh.max_elements)
         print(json.dumps(rows) if args.json else f"study: {len(rows)} meshes, written to {args.out}/study.csv and study.png")
         return 0
-    summary = build(scene, chain, plan, out=None if args.out is None else Path(args.out), preview=not args.no_preview)
+    from meshes.build import build
+
+    summary = build(request, plan, out=None if args.out is None else Path(args.out), preview=not args.no_preview)
     print(json.dumps(summary) if args.json else _human(summary))
     return 0
-
-
-def build(scene, chain, plan, *, out: Path | None, preview: bool = True) -> dict:
-    """Mesh the plan; with ``out`` write the files. Returns the summary (stats + times)."""
-    from .build import generate
-    from .session import gmsh_session
-    from .stats import measure
-
-    with gmsh_session() as gmsh:
-        chain_mesh, seconds = generate(gmsh, chain, plan)
-        stats = measure(gmsh.model, chain_mesh, plan, chain)
-        summary = {"model": chain_mesh.symmetry, "grains": chain.grains, "estimated_cells": plan.estimated_cells,
-                   **stats.to_dict(), "mesh_s": seconds}
-        if out is not None:
-            _write(gmsh, out, scene, chain, plan, chain_mesh, stats, preview, summary)
-    summary.pop("group_counts")
-    return summary
-
-
-def _write(gmsh, out, scene, chain, plan, chain_mesh, stats, preview, summary) -> None:
-    from taperchain.output import staged_directory
-
-    from . import export
-
-    with staged_directory(out) as stage:
-        export.write_msh(gmsh, stage / "mesh.msh")
-        export.write_xdmf(stage / "mesh.msh", stage, chain_mesh.dim)
-        export.write_description(stage / "mesh.json", export.describe(chain_mesh, plan, chain, stats, scene))
-        if preview:
-            from .preview import render
-
-            focus = plan.contacts[1] if chain.grains > 1 else plan.contacts[0]
-            render(stage / "preview.png", stage / "mesh.msh", dim=chain_mesh.dim,
-                   focus_z_mm=focus.z_mm, patch_mm=focus.patch_mm, contact_radius_mm=focus.radius_mm)
-        summary["files"] = sorted(p.name for p in stage.iterdir())
 
 
 def _human(s: dict) -> str:

@@ -1,0 +1,1 @@
+"""The subcommands of ``taperchain``: each module has ``add_arguments(parser)`` and ``main(args) -> int``."""

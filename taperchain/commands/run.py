@@ -1,0 +1,78 @@
+"""``taperchain run``: one scene, its solver, a JSON summary and (with --out) its series."""
+from __future__ import annotations
+
+import json
+import logging
+import sys
+
+from taperchain import solvers
+from taperchain.errors import SceneError
+from taperchain.model.scene import load_scene
+from taperchain.output import staged_directory
+from taperchain.progress import Progress
+
+log = logging.getLogger(__name__)
+
+
+def add_arguments(parser) -> None:
+    from taperchain.cli import add_scene_arguments
+
+    add_scene_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    parser.add_argument("--out", metavar="DIR", help="write the scene's series (CSV + NPZ), summary and scene to DIR")
+    parser.add_argument("--plot", action="store_true", help="with --out: also overview.png of the recorded series")
+
+
+def main(args) -> int:
+    if args.plot and args.out is None:
+        raise SceneError("--plot", "needs --out DIR to write overview.png into")
+    scene = load_scene(args.scene, args.overrides)
+    module = solvers.check(scene)
+    recording = args.out is not None
+    progress = Progress("run")
+    run = module.solve(scene, series=scene.outputs.series if recording else (), progress=progress)
+    progress.close()
+    summary = run.summary()
+    for warning in run.warnings:
+        log.warning(warning)
+    if recording:
+        with staged_directory(args.out) as stage:
+            files = run.write(stage, summary=summary)
+            if args.plot:
+                from .overview import plot_overview
+
+                plot_overview(run, stage / "overview.png")
+                files.append("overview.png")
+        summary["files"] = files
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        _print_human(summary, scene)
+    if run.interrupted:
+        print(f"taperchain: interrupted; kept the {run.cost.steps} steps done"
+              + (f" in {args.out}" if recording else ""), file=sys.stderr)
+        return 130
+    return 0
+
+
+def _print_human(s: dict, scene) -> None:
+    def fmt(x, spec):
+        return "n/a" if x is None else format(x, spec)
+
+    c = scene.chain
+    grains = s.get("grains", c.grains)
+    print(f"{s['solver']}: {c.kind} chain, N = {grains}, q = {c.taper:g}, {c.material}, "
+          f"{scene.impact.velocity_m_s:g} m/s into the {scene.impact.end} end")
+    print(f"  E_K      = {fmt(s['E_K'], '.6f')}   (tail KE first peak / KE_in, at {fmt(s['t_peak_us'], '.3f')} µs)")
+    print(f"  F_out    = {fmt(s['F_out_kN'], '.5g')} kN (first peak on the tail wall, at {fmt(s['t_F_out_us'], '.3f')} µs)")
+    if s["energy_error"] is not None:
+        balance = f"energy error = {s['energy_error']:.2e}"
+    else:  # lossy: what the losses have left by the end of the run
+        balance = f"energy left at {s['t_end_us']:.4g} µs = {100 * s['energy_final_J'] / s['KE_in_J']:.2f} % of KE_in"
+    print(f"  KE_in    = {s['KE_in_J']:.6g} J;  {balance}")
+    line = f"  {s['steps']} steps of {s['dt_us']:.4g} µs, {s['kernel_s'] * 1e3:.2f} ms in the kernel"
+    if "ns_per_grain_step" in s:
+        line += f" ({s['ns_per_grain_step']:.2f} ns per grain-step)"
+    if "elements" in s:
+        line += f"; {s['elements']} elements, {s['dofs']} dofs"
+    print(line)

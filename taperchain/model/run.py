@@ -1,0 +1,151 @@
+"""What every solver returns: a :class:`Run` of observables, named series and cost.
+
+The observables have one definition for every solver (seed §2.3.2, Appendix E):
+
+- ``E_K`` = KE_out/KE_in: KE_out is the first peak of the tail grain's kinetic
+  energy (for a continuum sphere, of its centre-of-mass translation), KE_in
+  the head grain's initial kinetic energy (``KE_in_J``);
+- ``F_out_kN``: the first peak of the force the tail grain puts on the tail
+  wall — what a protected object feels (None without a tail wall);
+- ``F_tail_net_kN``: the seed's own F_out, the magnitude of the first minimum
+  of the net force m·a on the tail grain (None where not computed);
+- ``energy_error``: the relative change of the total energy over the run
+  (None where the model dissipates and no account is kept);
+- ``energy_final_J``: the energy left in the system at the end.
+
+Series are time series in output units, each written as ``<name>.csv`` with a
+``t_us`` column first and units in every column name; ``head_velocity``
+(``t_us,v_m_s``, the head particle's velocity) comes first and is always there
+when anything was recorded.
+
+Units: µs, J, kN, m/s, as the names say.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from taperchain.output import atomic_write_text, write_csv
+
+from .chain import Chain
+from .scene import Scene
+
+
+@dataclass(frozen=True)
+class Observables:
+    """The headline numbers of a run (None where a peak was not reached or does not exist)."""
+
+    KE_in_J: float
+    E_K: float | None = None
+    t_peak_us: float | None = None
+    F_out_kN: float | None = None
+    t_F_out_us: float | None = None
+    F_tail_net_kN: float | None = None
+    t_F_tail_net_us: float | None = None
+    energy_error: float | None = None
+    energy_final_J: float | None = None
+
+    def to_dict(self) -> dict:
+        """The observables as plain JSON numbers (None where undefined)."""
+        names = ("E_K", "F_out_kN", "F_tail_net_kN", "KE_in_J", "t_peak_us", "t_F_out_us", "t_F_tail_net_us",
+                 "energy_error", "energy_final_J")
+        return {n: None if getattr(self, n) is None else float(getattr(self, n)) for n in names}
+
+
+@dataclass(frozen=True)
+class Series:
+    """A time series: ``values[i, j]`` is column ``columns[j]`` at ``t_us[i]``.
+
+    Column names carry their units (``v_m_s``, ``z_3_mm``, ``F_1_2_kN``).
+    """
+
+    name: str
+    t_us: np.ndarray
+    columns: tuple[str, ...]
+    values: np.ndarray
+
+    def __post_init__(self):
+        values = np.asarray(self.values, dtype=float)
+        if values.ndim == 1:
+            values = values[:, None]
+        if values.shape != (len(self.t_us), len(self.columns)):
+            raise ValueError(f"series {self.name}: values {values.shape} do not match "
+                             f"{len(self.t_us)} times × {len(self.columns)} columns")
+        object.__setattr__(self, "values", values)
+
+    def column(self, name: str) -> np.ndarray:
+        return self.values[:, self.columns.index(name)]
+
+    def write_csv(self, directory: str | Path) -> str:
+        """``<name>.csv`` in ``directory``; returns the file name."""
+        columns = {"t_us": self.t_us} | {c: self.values[:, j] for j, c in enumerate(self.columns)}
+        write_csv(Path(directory) / f"{self.name}.csv", columns)
+        return f"{self.name}.csv"
+
+
+@dataclass(frozen=True)
+class Cost:
+    """What a run cost: steps of dt_us, kernel time (the time-stepping loop only) and wall time.
+
+    ``elements`` and ``dofs`` where the solver has a mesh; ``grain_steps`` where it counts grains.
+    """
+
+    steps: int
+    dt_us: float
+    kernel_s: float
+    wall_s: float
+    elements: int | None = None
+    dofs: int | None = None
+    grain_steps: int | None = None
+
+    def to_dict(self) -> dict:
+        out = {"steps": self.steps, "dt_us": self.dt_us, "t_end_us": self.steps * self.dt_us,
+               "kernel_s": self.kernel_s, "wall_s": self.wall_s}
+        for name in ("elements", "dofs", "grain_steps"):
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
+        return out
+
+
+@dataclass(frozen=True)
+class Run:
+    """One solved scene.
+
+    ``series`` maps names to :class:`Series` in writing order (head_velocity
+    first); ``details`` holds solver-specific summary fields (JSON values).
+    """
+
+    solver: str
+    scene: Scene
+    chain: Chain
+    observables: Observables
+    cost: Cost
+    series: dict = field(default_factory=dict)
+    details: dict = field(default_factory=dict)
+    interrupted: bool = False
+    warnings: tuple = ()
+
+    def summary(self) -> dict:
+        """The JSON summary of ``taperchain run --json``: observables, cost, details."""
+        return {"solver": self.solver, **self.observables.to_dict(), **self.cost.to_dict(), **self.details,
+                "interrupted": self.interrupted, "warnings": list(self.warnings)}
+
+    def write(self, directory: str | Path, *, summary: dict | None = None) -> list[str]:
+        """Every series as CSV (head_velocity.csv first), series.npz, summary.json, scene.toml.
+
+        Returns the file names in the order written.
+        """
+        directory = Path(directory)
+        written = [s.write_csv(directory) for s in self.series.values()]
+        arrays = {"radii_mm": self.chain.radii_mm, "masses_mg": self.chain.masses_mg}
+        for s in self.series.values():
+            arrays[f"{s.name}__t_us"] = s.t_us
+            arrays[s.name] = s.values
+            arrays[f"{s.name}__columns"] = np.array(s.columns)
+        np.savez_compressed(directory / "series.npz", **arrays)
+        atomic_write_text(directory / "summary.json", json.dumps(summary or self.summary(), indent=2) + "\n")
+        atomic_write_text(directory / "scene.toml", self.scene.to_toml())
+        return written + ["series.npz", "summary.json", "scene.toml"]

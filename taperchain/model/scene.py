@@ -1,0 +1,606 @@
+"""Scenes: the TOML files that say what to simulate, and nothing more.
+
+A scene has sections (``chain``, ``material``, ``impact``, ``walls``,
+``contact``, ``effects``, ``run``, ``outputs``, ``solver``, ``mesh``,
+``fem``). Each section is a frozen dataclass with real types; every field is
+a key with a default, an allowed range or set of values, a meaning and the
+solvers it applies to (``docs/scenes.md`` is generated from them). A misspelt
+key fails at once with a suggestion, never a silent default::
+
+    >>> load_scene(overrides=["chain.grain=20"])
+    Traceback (most recent call last):
+    ...
+    taperchain.errors.SceneError: chain.grain: unknown key (did you mean 'chain.grains'?); keys of [chain]: kind, grains, taper, interstitial, head_radius_mm, radii_mm, material
+
+``"auto"`` in a file is ``None`` here: no solver ever sees the string. The
+scene is frozen: a run is a function of its scene.
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from taperchain.errors import SceneError
+
+from .chain import Chain, decorated_radii, simple_radii
+from .materials import MATERIALS, JohnsonCook, Material, MieGruneisen
+from .units import J_KGK_PER_J_MGK, KG_M3_PER_MG_MM3, MPA_PER_GPA, PER_S_PER_PER_US
+
+#: The values of solver.kind (the registry, taperchain/solvers.py, maps them to modules).
+SCENE_SOLVERS = ("discrete", "fem")
+BOTH = SCENE_SOLVERS
+DISCRETE = ("discrete",)
+FEM = ("fem",)
+
+
+# --------------------------------------------------------------------------
+# Key specifications
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What a key accepts and means.
+
+    bounds : (low, high, low_open, high_open); None for no bound on that side.
+    auto : "auto" is accepted and stored as None.
+    solvers : the solvers that use the key (setting it for another is an error).
+    default_doc : how the default reads in the docs when it is not a value.
+    """
+
+    doc: str
+    choices: tuple = ()
+    bounds: tuple | None = None
+    auto: bool = False
+    solvers: tuple = BOTH
+    default_doc: str | None = None
+
+
+def key(default, doc: str, *, choices=(), low=None, high=None, low_open=False, high_open=False,
+        auto=False, solvers=BOTH, default_doc=None):
+    """A section field that is a scene key."""
+    bounds = None if low is None and high is None else (low, high, low_open, high_open)
+    spec = Spec(doc, tuple(choices), bounds, auto, tuple(solvers), default_doc)
+    return field(default=default, metadata={"spec": spec})
+
+
+SERIES_DISCRETE = ("head_velocity", "positions", "velocities", "kinetic_energy", "contact_forces", "energy")
+SERIES_FEM = ("head_velocity", "velocities", "kinetic_energy", "contact_forces", "energy", "fields")
+SERIES = tuple(dict.fromkeys(SERIES_DISCRETE + SERIES_FEM))
+#: Which series each solver can record.
+SERIES_OF = {"discrete": SERIES_DISCRETE, "fem": SERIES_FEM}
+
+
+# --------------------------------------------------------------------------
+# The sections
+
+
+@dataclass(frozen=True)
+class ChainKeys:
+    kind: str = key("simple", "simple (STC), decorated (DTC) or custom", choices=("simple", "decorated", "custom"))
+    grains: int = key(10, "number of grains N", low=1, high=100000)
+    taper: float = key(0.08, "taper q as a fraction (0.07 = 7 %)", low=0.0, high=1.0, high_open=True)
+    interstitial: float = key(0.5, "interstitial size f (decorated only): r = f·r_smallest", low=0.0, high=1.0,
+                              low_open=True)
+    head_radius_mm: float = key(5.0, "radius of the impacted-end reference grain", low=0.0, low_open=True)
+    radii_mm: tuple[float, ...] | None = key(None, "custom only: radii, head first", default_doc="—")
+    material: str = key("Ti6Al4V", "grain material; [material] overrides any of its constants",
+                        choices=tuple(MATERIALS))
+
+
+@dataclass(frozen=True)
+class MaterialKeys:
+    """Overrides of the named material's constants (unset: the material's own value)."""
+
+    E_GPa: float | None = key(None, "Young's modulus E", low=0.0, high=1.0e4, low_open=True, high_open=True,
+                              default_doc="material's")
+    nu: float | None = key(None, "Poisson's ratio ν", low=-1.0, high=0.5, low_open=True, high_open=True,
+                           default_doc="material's")
+    density_kg_m3: float | None = key(None, "density ρ", low=0.0, high=1.0e5, low_open=True, high_open=True,
+                                      default_doc="material's")
+    yield_MPa: float | None = key(None, 'initial yield stress σ_y0 of effects.plasticity = "linear" (default: '
+                                  "Johnson–Cook A)", low=0.0, low_open=True, solvers=FEM, default_doc="material's")
+    hardening_MPa: float | None = key(None, 'linear hardening modulus H of effects.plasticity = "linear" '
+                                      "(default 0: perfectly plastic)", low=0.0, solvers=FEM, default_doc="material's")
+    jc_A_MPa: float | None = key(None, "Johnson–Cook A", low=0.0, low_open=True, solvers=FEM, default_doc="material's")
+    jc_B_MPa: float | None = key(None, "Johnson–Cook B", low=0.0, solvers=FEM, default_doc="material's")
+    jc_n: float | None = key(None, "Johnson–Cook hardening exponent n", low=0.0, low_open=True, solvers=FEM,
+                             default_doc="material's")
+    jc_C: float | None = key(None, "Johnson–Cook strain-rate coefficient C", low=0.0, solvers=FEM,
+                             default_doc="material's")
+    jc_m: float | None = key(None, "Johnson–Cook thermal-softening exponent m", low=0.0, low_open=True, solvers=FEM,
+                             default_doc="material's")
+    jc_reference_rate_per_s: float | None = key(None, "Johnson–Cook reference strain rate ε̇_0", low=0.0,
+                                                low_open=True, solvers=FEM, default_doc="material's")
+    melt_K: float | None = key(None, "melting temperature T_m", low=0.0, low_open=True, solvers=FEM,
+                               default_doc="material's")
+    room_K: float | None = key(None, "room (initial) temperature T_room", low=0.0, low_open=True, solvers=FEM,
+                               default_doc="material's")
+    specific_heat_J_kgK: float | None = key(None, "specific heat c_p", low=0.0, low_open=True, solvers=FEM,
+                                            default_doc="material's")
+    taylor_quinney: float | None = key(None, "Taylor–Quinney β: fraction of plastic work turned into heat",
+                                       low=0.0, high=1.0, solvers=FEM, default_doc="material's")
+    eos_c0_km_s: float | None = key(None, "Mie–Grüneisen bulk sound speed c0 (U_s = c0 + s·u_p)", low=0.0,
+                                    low_open=True, solvers=FEM, default_doc="material's")
+    eos_s: float | None = key(None, "Mie–Grüneisen Hugoniot slope s", low=0.0, low_open=True, solvers=FEM,
+                              default_doc="material's")
+    eos_gamma0: float | None = key(None, "Mie–Grüneisen Γ0", low=0.0, solvers=FEM, default_doc="material's")
+
+
+@dataclass(frozen=True)
+class ImpactKeys:
+    velocity_m_s: float = key(10.0, "initial speed of the head grain", low=0.0, high=1.0e4, low_open=True)
+    end: str = key("large", "which end is hit: large (seed default) or small (seed Fig. 2.3)",
+                   choices=("large", "small"))
+
+
+@dataclass(frozen=True)
+class WallsKeys:
+    head: str = key("elastic", "wall behind the head grain", choices=("elastic", "rigid", "none"))
+    tail: str = key("elastic", "wall after the tail grain", choices=("elastic", "rigid", "none"))
+
+
+@dataclass(frozen=True)
+class ContactKeys:
+    exponent: float = key(2.5, "n of the overlap potential a·δⁿ (2.5 = Hertz)", low=1.0, high=20.0, low_open=True,
+                          solvers=DISCRETE)
+    restitution: float = key(0.0, "Walton–Braun ω: unloading force is (1 − ω)·loading", low=0.0, high=1.0,
+                             high_open=True, solvers=DISCRETE)
+    unloading_switch: str = key("located", "where the ω jump happens: located (turn of δ found between steps, "
+                                "2nd order) or seed (first step after the turn, Appendix A, 1st order)",
+                                choices=("located", "seed"), solvers=DISCRETE)
+
+
+@dataclass(frozen=True)
+class EffectsKeys:
+    plasticity: str = key("none", "J2 plasticity of the spheres: none (elastic), linear hardening or Johnson–Cook",
+                          choices=("none", "linear", "johnson-cook"), solvers=FEM)
+    rate: bool = key(False, "Johnson–Cook strain-rate term (needs effects.plasticity)", solvers=FEM)
+    heating: bool = key(False, "adiabatic heating by plastic work, Johnson–Cook thermal softening", solvers=FEM)
+    eos: str = key("linear", "pressure: linear elastic or Mie–Grüneisen", choices=("linear", "mie-gruneisen"),
+                   solvers=FEM)
+    finite_strain: bool | None = key(False, "finite-strain kinematics; auto = when the impact makes small "
+                                     "strain meaningless", auto=True, solvers=FEM)
+
+
+@dataclass(frozen=True)
+class RunKeys:
+    duration_us: float | None = key(None, "simulated time; auto = until the first-peak observables are known",
+                                    low=0.0, high=1.0e9, low_open=True, auto=True)
+    timestep_us: float | None = key(None, "time step; auto = the solver's (discrete: contact_time_fraction × "
+                                    "shortest Hertz contact time; fem: fem.dt_safety × stable step)",
+                                    low=0.0, low_open=True, auto=True)
+    contact_time_fraction: float = key(1.0 / 1500.0, "auto time step as a fraction of the shortest contact time",
+                                       low=0.0, high=0.1, low_open=True, solvers=DISCRETE)
+    integrator: str = key("verlet", "velocity Verlet (seed §1.3.5) or 4th-order symplectic",
+                          choices=("verlet", "yoshida4"), solvers=DISCRETE)
+
+
+@dataclass(frozen=True)
+class OutputsKeys:
+    series: tuple[str, ...] = key(("head_velocity",), "time series written with --out (head_velocity always)",
+                                  choices=SERIES)
+    interval_us: float | None = key(None, "sampling interval of the series; auto = 1/20 of the shortest Hertz "
+                                    "contact time (every contact sampled ≥ 20 times)", low=0.0, low_open=True,
+                                    auto=True)
+
+
+@dataclass(frozen=True)
+class SolverKeys:
+    kind: str = key("discrete", "discrete (Hertz chain) or fem (DOLFINx continuum)", choices=SCENE_SOLVERS)
+
+
+@dataclass(frozen=True)
+class MeshKeys:
+    dim: int = key(2, "2 = axisymmetric (r, z), 3 = full 3-D", choices=(2, 3), solvers=FEM)
+    h_contact_mm: float | None = key(None, "element size at the contact poles; auto = a/10 (a = Hertz contact "
+                                     "radius)", low=0.0, low_open=True, auto=True, solvers=FEM)
+    h_bulk_mm: float | None = key(None, "element size in the sphere bulk; auto = R/16 (2-D), R/6 (3-D)", low=0.0,
+                                  low_open=True, auto=True, solvers=FEM)
+    symmetry: str = key("full", "3-D only: full spheres, or a half (y ≥ 0) or quarter (x, y ≥ 0) with symmetry "
+                        "planes", choices=("full", "half", "quarter"), solvers=FEM)
+    wall_size_mm: float | None = key(None, "elastic wall block depth and half-width; auto = diameter of the grain "
+                                     "it touches", low=0.0, low_open=True, auto=True, solvers=FEM)
+    patch_factor: float = key(3.0, "radius of the tagged contact patches / expected Hertz contact radius",
+                              low=1.0, high=100.0, solvers=FEM)
+    grading: float = key(0.3, "growth of the element size with distance from a contact pole, dh/dd (mm per mm)",
+                         low=0.0, high=1.0, low_open=True, solvers=FEM)
+    max_elements: int = key(5000000, "refuse to mesh when the estimated element count is larger", low=1,
+                            solvers=FEM)
+
+
+@dataclass(frozen=True)
+class FemKeys:
+    degree: int = key(1, "Lagrange degree of the displacement", choices=(1, 2), solvers=FEM)
+    dt_safety: float = key(0.5, "time step as a fraction of the stable one", low=0.0, high=1.0, low_open=True,
+                           solvers=FEM)
+
+
+#: The sections in file order.
+SECTIONS: dict[str, type] = {
+    "chain": ChainKeys, "material": MaterialKeys, "impact": ImpactKeys, "walls": WallsKeys,
+    "contact": ContactKeys, "effects": EffectsKeys, "run": RunKeys, "outputs": OutputsKeys,
+    "solver": SolverKeys, "mesh": MeshKeys, "fem": FemKeys,
+}
+
+
+def specs(section: str) -> dict[str, tuple[Spec, str, object]]:
+    """{key: (spec, annotation, default)} of a section, in order."""
+    return {f.name: (f.metadata["spec"], f.type, f.default) for f in dataclasses.fields(SECTIONS[section])}
+
+
+def spec_of(path: str) -> Spec:
+    """The :class:`Spec` of ``section.key`` (SceneError with a suggestion if unknown)."""
+    section, _, name = path.partition(".")
+    _known(section, name)
+    return specs(section)[name][0]
+
+
+# --------------------------------------------------------------------------
+# Type coercion
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _bounds_message(bounds) -> str:
+    lo, hi, lo_open, hi_open = bounds
+    return (f"must be in {'(' if lo_open else '['}{'-inf' if lo is None else lo}, "
+            f"{'inf' if hi is None else hi}{')' if hi_open else ']'}")
+
+
+def _in_bounds(x: float, bounds) -> bool:
+    lo, hi, lo_open, hi_open = bounds
+    if isinstance(x, float) and not math.isfinite(x):
+        return False
+    if lo is not None and (x <= lo if lo_open else x < lo):
+        return False
+    return not (hi is not None and (x >= hi if hi_open else x > hi))
+
+
+def coerce(path: str, value):
+    """Check the type and range of one value for key ``path``; return it normalised (auto → None)."""
+    section, _, name = path.partition(".")
+    spec, kind, _ = specs(section)[name]
+
+    def fail(msg):
+        raise SceneError(path, f"{msg} (got {value!r})")
+
+    if spec.auto and value == "auto":
+        return None
+    base = kind.replace(" | None", "")
+    if base == "int":
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if not isinstance(value, int) or isinstance(value, bool):
+            fail("must be an integer" + (' or "auto"' if spec.auto else ""))
+    elif base == "float":
+        if not _is_number(value):
+            fail("must be a number" + (' or "auto"' if spec.auto else ""))
+        value = float(value)
+    elif base == "bool":
+        if not isinstance(value, bool):
+            fail("must be true or false" + (' or "auto"' if spec.auto else ""))
+    elif base == "str":
+        if not isinstance(value, str):
+            fail("must be a string")
+    elif base == "tuple[float, ...]":
+        if not isinstance(value, (list, tuple)) or not value or not all(_is_number(v) for v in value):
+            fail("must be a non-empty list of numbers")
+        value = tuple(float(v) for v in value)
+        if any(v <= 0 or not math.isfinite(v) for v in value):
+            fail("every radius must be > 0")
+        return value
+    elif base == "tuple[str, ...]":
+        if isinstance(value, str):
+            value = [value]
+        if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+            fail("must be a list of strings")
+        bad = [v for v in value if v not in spec.choices]
+        if bad:
+            fail(f"allowed: {', '.join(spec.choices)}; unknown {bad[0]!r}")
+        return tuple(dict.fromkeys(value))
+    else:  # pragma: no cover - a schema error, not an input error
+        raise TypeError(f"{path}: no coercion for {kind}")
+    if spec.choices and value not in spec.choices:
+        fail(f"allowed: {', '.join(map(str, spec.choices))}{_suggest(str(value), [str(c) for c in spec.choices])}")
+    if spec.bounds is not None and not _in_bounds(value, spec.bounds):
+        fail(_bounds_message(spec.bounds))
+    return value
+
+
+def _suggest(name: str, options) -> str:
+    near = difflib.get_close_matches(name, list(options), n=1, cutoff=0.5)
+    return f" (did you mean {near[0]!r}?)" if near else ""
+
+
+def _known(section: str, name: str) -> None:
+    if section not in SECTIONS:
+        raise SceneError(section, f"unknown section{_suggest(section, SECTIONS)}; sections: {', '.join(SECTIONS)}")
+    names = [f.name for f in dataclasses.fields(SECTIONS[section])]
+    if name not in names:
+        path = f"{section}.{name}"
+        raise SceneError(path, f"unknown key{_suggest(path, [f'{section}.{k}' for k in names])}; "
+                               f"keys of [{section}]: {', '.join(names)}")
+
+
+# --------------------------------------------------------------------------
+# The scene
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene. ``explicit`` holds the keys the user set; ``source`` where it came from."""
+
+    chain: ChainKeys
+    material: MaterialKeys
+    impact: ImpactKeys
+    walls: WallsKeys
+    contact: ContactKeys
+    effects: EffectsKeys
+    run: RunKeys
+    outputs: OutputsKeys
+    solver: SolverKeys
+    mesh: MeshKeys
+    fem: FemKeys
+    explicit: frozenset = field(default=frozenset())
+    source: str = "<default>"
+
+    def get(self, path: str):
+        section, key_ = path.split(".", 1)
+        return getattr(getattr(self, section), key_)
+
+    def replace(self, **values) -> "Scene":
+        """A new scene with ``{"section.key": value}`` changed (validated again; None = the default)."""
+        raw = self.explicit_dict()
+        for path, value in values.items():
+            if value is None:
+                section, _, name = path.partition(".")
+                raw.get(section, {}).pop(name, None)
+            else:
+                _set_path(raw, path, value)
+        return build_scene(raw, source=self.source)
+
+    def explicit_dict(self) -> dict:
+        """The keys the user set, as a nested dict of TOML values (None back to "auto")."""
+        raw: dict = {}
+        for path in sorted(self.explicit):
+            value = self.get(path)
+            _set_path(raw, path, "auto" if value is None else _toml_value(value))
+        return raw
+
+    def to_dict(self) -> dict:
+        """Every key that applies to this scene with its value (defaults included; None = auto/unset)."""
+        skip = not_applicable(self)
+        return {s: {k: _toml_value(getattr(getattr(self, s), k)) for k in specs(s) if f"{s}.{k}" not in skip}
+                for s in SECTIONS}
+
+    def keys_not_for(self, solver: str) -> list[str]:
+        """Keys the user set that ``solver`` does not use (each is a one-line error for it)."""
+        return [p for p in sorted(self.explicit) if solver not in spec_of(p).solvers]
+
+    def to_toml(self) -> str:
+        """The full scene, defaults included, as TOML (for the record; unset keys left out)."""
+        lines = [f"# taperchain scene (from {self.source}), every key with its value"]
+        for section, keys_ in self.to_dict().items():
+            body = [f"{k} = {json.dumps(v)}" for k, v in keys_.items() if v is not None]
+            if body:
+                lines += [f"\n[{section}]"] + body
+        return "\n".join(lines) + "\n"
+
+
+def _toml_value(value):
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _set_path(raw: dict, path: str, value):
+    if "." not in path:
+        raise SceneError(path, f"keys are written section.key; sections: {', '.join(SECTIONS)}")
+    section, name = path.split(".", 1)
+    raw.setdefault(section, {})
+    if not isinstance(raw[section], dict):
+        raise SceneError(section, "must be a table")
+    raw[section][name] = value
+
+
+def parse_value(text: str):
+    """A ``--set`` value: TOML syntax (numbers, lists, booleans, quoted strings), else a bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def build_scene(raw: dict, *, source: str = "<default>") -> Scene:
+    """Validate a nested dict of scene keys and fill in the defaults."""
+    values: dict[str, dict] = {}
+    explicit = set()
+    for section, keys_ in raw.items():
+        if section not in SECTIONS:
+            _known(section, "")
+        if not isinstance(keys_, dict):
+            raise SceneError(section, "must be a table of keys")
+        for name, value in keys_.items():
+            _known(section, name)
+            path = f"{section}.{name}"
+            values.setdefault(section, {})[name] = coerce(path, value)
+            explicit.add(path)
+    chain = values.get("chain", {})
+    if chain.get("kind") == "custom" and chain.get("radii_mm") and "grains" not in chain:
+        chain["grains"] = len(chain["radii_mm"])
+    sections = {name: cls(**values.get(name, {})) for name, cls in SECTIONS.items()}
+    scene = Scene(**sections, explicit=frozenset(explicit), source=source)
+    _check_consistency(scene)
+    return scene
+
+
+def not_applicable(scene: Scene) -> set[str]:
+    """Keys that mean nothing for this scene's chain (and may not be set)."""
+    kind = scene.chain.kind
+    skip = set()
+    if kind != "decorated":
+        skip.add("chain.interstitial")
+    if kind == "custom":
+        skip |= {"chain.taper", "chain.head_radius_mm", "impact.end"}
+    else:
+        skip.add("chain.radii_mm")
+    return skip
+
+
+def _check_consistency(scene: Scene) -> None:
+    """Cross-key rules (decorated needs odd N, custom needs radii, effects need plasticity, ...)."""
+    c = scene.chain
+    if c.kind == "decorated" and c.grains % 2 == 0:
+        raise SceneError("chain.grains", f"must be odd for a decorated chain (got {c.grains})")
+    if c.kind != "decorated" and "chain.interstitial" in scene.explicit:
+        raise SceneError("chain.interstitial", f'only for chain.kind = "decorated" (kind is {c.kind!r})')
+    if c.kind == "custom":
+        if c.radii_mm is None:
+            raise SceneError("chain.radii_mm", 'required for chain.kind = "custom": a list of radii, head first')
+        if "chain.grains" in scene.explicit and c.grains != len(c.radii_mm):
+            raise SceneError("chain.grains", f"is {c.grains} but chain.radii_mm has {len(c.radii_mm)} radii")
+        for path in ("chain.taper", "chain.head_radius_mm", "impact.end"):
+            if path in scene.explicit:
+                raise SceneError(path, 'not used with chain.kind = "custom" (chain.radii_mm gives the radii, '
+                                       "head first)")
+    elif c.radii_mm is not None:
+        raise SceneError("chain.radii_mm", f'only for chain.kind = "custom" (kind is {c.kind!r})')
+    if scene.mesh.dim == 2 and "mesh.symmetry" in scene.explicit and scene.mesh.symmetry != "full":
+        raise SceneError("mesh.symmetry", f"only for mesh.dim = 3 (the 2-D model is axisymmetric); "
+                                          f"got {scene.mesh.symmetry!r}")
+    e = scene.effects
+    if e.plasticity == "none":
+        for path, on in (("effects.rate", e.rate), ("effects.heating", e.heating)):
+            if on:
+                raise SceneError(path, 'needs effects.plasticity = "linear" or "johnson-cook" (it is "none")')
+    if e.rate and e.plasticity == "linear":
+        raise SceneError("effects.rate", 'is the Johnson–Cook rate term: needs effects.plasticity = "johnson-cook"')
+    material_of(scene)  # the material's constants, overrides applied, must be physical
+
+
+def load_scene(path: str | Path | None = None, overrides=()) -> Scene:
+    """Read a scene file (or the built-in default scene) and apply ``--set`` overrides."""
+    raw: dict = {}
+    source = "<default>"
+    if path is not None:
+        path = Path(path)
+        source = str(path)
+        if path.is_dir():
+            raise SceneError("", f"{path}: is a directory, not a scene file")
+        try:
+            raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise SceneError("", f"scene file not found: {path}") from None
+        except PermissionError:
+            raise SceneError("", f"{path}: cannot be read (permission denied)") from None
+        except UnicodeDecodeError:
+            raise SceneError("", f"{path}: not a text (UTF-8) file; a scene is TOML text") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise SceneError("", f"{path}: not valid TOML: {exc}") from None
+    for item in overrides:
+        if "=" not in item:
+            raise SceneError(item, "a --set takes section.key=value")
+        name, text = item.split("=", 1)
+        _set_path(raw, name.strip(), parse_value(text.strip()))
+    return build_scene(raw, source=source)
+
+
+# --------------------------------------------------------------------------
+# What a scene describes: its material and its chain
+
+
+def material_of(scene: Scene) -> Material:
+    """The scene's material: the named one with the ``[material]`` overrides applied (GPa, mg/mm³, ...)."""
+    base = MATERIALS[scene.chain.material]
+    o = scene.material
+    if not any(getattr(o, f.name) is not None for f in dataclasses.fields(o)):
+        return base
+    density = None if o.density_kg_m3 is None else o.density_kg_m3 / KG_M3_PER_MG_MM3
+    material = base.with_elastic(density_mg_mm3=density, youngs_GPa=o.E_GPa, poisson=o.nu)
+    changes: dict = {}
+    jc_given = {name: scale * getattr(o, key_) for key_, (name, scale) in _JC_KEYS.items()
+                if getattr(o, key_) is not None}
+    if jc_given:
+        changes["johnson_cook"] = _updated(material.johnson_cook, JohnsonCook, jc_given, _JC_KEYS, material.name,
+                                           "Johnson–Cook", optional=("room_K", "jc_reference_rate_per_s"))
+        jc = changes["johnson_cook"]
+        if jc.melt_K <= jc.room_K:
+            raise SceneError("material.melt_K", f"must be above the room temperature {jc.room_K:g} K "
+                                                f"(got {jc.melt_K:g} K)")
+    mg_given = {name: scale * getattr(o, key_) for key_, (name, scale) in _MG_KEYS.items()
+                if getattr(o, key_) is not None}
+    if mg_given:
+        changes["mie_gruneisen"] = _updated(material.mie_gruneisen, MieGruneisen, mg_given, _MG_KEYS, material.name,
+                                            "Mie–Grüneisen")
+    if o.specific_heat_J_kgK is not None:
+        changes["specific_heat_J_mgK"] = o.specific_heat_J_kgK / J_KGK_PER_J_MGK
+    if o.taylor_quinney is not None:
+        changes["taylor_quinney"] = o.taylor_quinney
+    if o.yield_MPa is not None:
+        changes["yield_GPa"] = o.yield_MPa / MPA_PER_GPA
+    if o.hardening_MPa is not None:
+        changes["hardening_GPa"] = o.hardening_MPa / MPA_PER_GPA
+    return dataclasses.replace(material, **changes) if changes else material
+
+
+#: material.<key> → (field of JohnsonCook / MieGruneisen, factor to internal units)
+_JC_KEYS = {"jc_A_MPa": ("A_GPa", 1.0 / MPA_PER_GPA), "jc_B_MPa": ("B_GPa", 1.0 / MPA_PER_GPA), "jc_n": ("n", 1.0),
+            "jc_C": ("C", 1.0), "jc_m": ("m", 1.0), "melt_K": ("melt_K", 1.0), "room_K": ("room_K", 1.0),
+            "jc_reference_rate_per_s": ("reference_rate_per_us", 1.0 / PER_S_PER_PER_US)}
+_MG_KEYS = {"eos_c0_km_s": ("c0_mm_us", 1.0), "eos_s": ("s", 1.0), "eos_gamma0": ("gamma0", 1.0)}
+
+
+def _updated(current, cls, given: dict, keys: dict, material: str, what: str, optional=()):
+    """``current`` with the given fields replaced, or a new ``cls`` when the material has none (all needed)."""
+    if current is not None:
+        return dataclasses.replace(current, **given)
+    missing = [k for k, (name, _) in keys.items() if name not in given and k not in optional]
+    if missing:
+        raise SceneError(f"material.{missing[0]}", f"{material} has no {what} data: give all of "
+                         + ", ".join(f"material.{k}" for k in keys if k not in optional))
+    return cls(**given)
+
+
+def chain_of(scene: Scene) -> Chain:
+    """The :class:`~taperchain.model.chain.Chain` a scene describes (head first)."""
+    c = scene.chain
+    small = scene.impact.end == "small"
+    if c.kind == "simple":
+        radii = simple_radii(c.grains, c.taper, c.head_radius_mm, small_end=small)
+    elif c.kind == "decorated":
+        radii = decorated_radii(c.grains, c.taper, c.interstitial, c.head_radius_mm, small_end=small)
+    else:
+        radii = np.asarray(c.radii_mm, dtype=float)
+    return Chain(radii, material_of(scene), scene.walls.head, scene.walls.tail)
+
+
+def schema_markdown() -> str:
+    """The scene reference (docs/scenes.md), generated from the section dataclasses."""
+    lines = ["# Scene keys", "",
+             "Generated from `taperchain/model/scene.py` (`python -m taperchain.model.scene > docs/scenes.md`).",
+             "Set them in a TOML scene file or with `--set section.key=value`. `auto` is written as the string",
+             '`"auto"`. Setting a key that the scene\'s `solver.kind` does not use is an error.', ""]
+    for section in SECTIONS:
+        lines += [f"## [{section}]", "", "| key | default | solvers | meaning |", "|---|---|---|---|"]
+        for name, (spec, _, default) in specs(section).items():
+            if default is None:
+                shown = "auto" if spec.auto else (spec.default_doc or "—")
+            else:
+                shown = json.dumps(_toml_value(default))
+            meaning = spec.doc + (f" (one of: {', '.join(map(str, spec.choices))})" if spec.choices else "")
+            if spec.bounds is not None:
+                meaning += f"; in {_bounds_message(spec.bounds)[len('must be in '):]}"
+            lines.append(f"| `{section}.{name}` | `{shown}` | {', '.join(spec.solvers)} | {meaning} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(schema_markdown())

@@ -1,0 +1,53 @@
+"""The solver registry: ``solver.kind`` → the module that solves such scenes.
+
+Every solver module offers the same interface::
+
+    NAME: str
+    check(scene) -> None                       # SceneError if it cannot run the scene
+    solve(scene, *, series=(), progress=None) -> Run
+
+and may add, for sweeps, ``solve_many(scenes) -> list[Run]`` (many scenes at
+once), ``batch_key(scene)`` (scenes with equal keys may share a
+``solve_many`` call), ``cost_estimate(scene)`` (relative work, for ordering)
+and ``prepare(scene)`` (compile before worker processes fork).
+
+``run``, ``sweep``, ``accuracy``, ``figures`` and ``compare`` reach solvers
+only through :func:`check` and :func:`solve` here, so a new solver is one
+line in :data:`SOLVERS`. The modules are imported only when used (the
+discrete solver never loads DOLFINx).
+"""
+from __future__ import annotations
+
+import importlib
+from types import ModuleType
+
+from .errors import SceneError
+from .model.run import Run
+from .model.scene import SCENE_SOLVERS, Scene, spec_of
+
+#: solver.kind → module path.
+SOLVERS = {"discrete": "discrete.solver", "fem": "fem.solver"}
+assert set(SOLVERS) == set(SCENE_SOLVERS)
+
+
+def solver_of(scene: Scene) -> ModuleType:
+    """The module of the scene's ``solver.kind`` (imported on first use)."""
+    return importlib.import_module(SOLVERS[scene.solver.kind])
+
+
+def check(scene: Scene) -> ModuleType:
+    """Refuse keys the chosen solver does not use, then ask the solver; returns its module."""
+    kind = scene.solver.kind
+    ignored = scene.keys_not_for(kind)
+    if ignored:
+        others = ", ".join(spec_of(ignored[0]).solvers)
+        raise SceneError(ignored[0], f'applies to the {others} solver only, not to solver.kind = "{kind}"; '
+                                     "remove it from the scene")
+    module = solver_of(scene)
+    module.check(scene)
+    return module
+
+
+def solve(scene: Scene, *, series=(), progress=None) -> Run:
+    """Check and solve ``scene`` with its solver."""
+    return check(scene).solve(scene, series=series, progress=progress)

@@ -1,0 +1,97 @@
+"""A sweep's plan: the scene of every grid point, validated before anything is written.
+
+Every grid point is the base scene with the point's keys replaced, checked by
+its solver (taperchain.solvers.check). The table's columns are the point
+number, the grid axes, the base keys every table carries (those the solver
+uses), the first-peak observables and the line's CRC.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass
+
+from taperchain import solvers
+from taperchain.errors import SceneError
+from taperchain.model.scene import Scene, spec_of
+
+#: Scene keys every table carries (grid axes come first, then these; only those the solver uses).
+TABLE_KEYS = (
+    "chain.kind", "chain.grains", "chain.taper", "chain.interstitial", "chain.head_radius_mm",
+    "chain.material", "impact.velocity_m_s", "impact.end", "walls.head", "walls.tail",
+    "contact.exponent", "contact.restitution", "contact.unloading_switch", "run.integrator", "run.timestep_us",
+    "run.contact_time_fraction", "run.duration_us",
+)
+OBSERVABLES = ("E_K", "F_out_kN", "t_peak_us", "t_F_out_us", "KE_in_J", "dt_us", "steps")
+#: Seed §1.3.2: Ti6Al4V grains for elastic (ω = 0) runs, SiC for lossy ones.
+SEED_MATERIALS = {"elastic": "Ti6Al4V", "lossy": "SiC"}
+#: At most this many grid points.
+MAX_POINTS = 10_000_000
+FORMAT = "taperchain-sweep/2"
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated sweep: the points' scenes, the table's columns and the sweep's identity."""
+
+    base: Scene
+    axes: list
+    seed_materials: bool
+    scenes: list
+    columns: list
+    sweep_id: str
+
+    @property
+    def scene_columns(self) -> list[str]:
+        return self.columns[1:len(self.columns) - len(OBSERVABLES) - 1]
+
+    def row_values(self, index: int) -> list:
+        """The point number and its scene's values of the table's scene columns."""
+        scene = self.scenes[index]
+        return [index] + [_cell(path, scene.get(path)) for path in self.scene_columns]
+
+
+def _cell(path: str, value):
+    if value is None and spec_of(path).auto:
+        return "auto"
+    if isinstance(value, (dict, list, tuple)):
+        return json.dumps(list(value) if isinstance(value, tuple) else value, sort_keys=True)
+    return value
+
+
+def observable_cells(run) -> list:
+    """The observable columns of one run, in :data:`OBSERVABLES` order."""
+    o, c = run.observables, run.cost
+    return [o.E_K, o.F_out_kN, o.t_peak_us, o.t_F_out_us, o.KE_in_J, c.dt_us, c.steps]
+
+
+def plan_sweep(base: Scene, axes: list[tuple[str, list]], *, seed_materials: bool = False) -> Plan:
+    """Build and check the scene of every grid point (SceneError on the first bad one)."""
+    if seed_materials and any(key == "chain.material" for key, _ in axes):
+        raise SceneError("chain.material", "is a grid axis: drop it or drop --seed-materials")
+    if seed_materials and "chain.material" in base.explicit:
+        raise SceneError("chain.material", "is set by the scene: --seed-materials picks it "
+                                           "(Ti6Al4V for ω = 0, SiC otherwise)")
+    keys = [key for key, _ in axes]
+    total = math.prod(len(v) for _, v in axes)
+    if total > MAX_POINTS:
+        raise SceneError(keys[0] if keys else "", f"the grid has {total} points; at most {MAX_POINTS}")
+    scenes = []
+    for combo in itertools.product(*(values for _, values in axes)):
+        values = dict(zip(keys, combo))
+        if seed_materials:
+            restitution = values.get("contact.restitution", base.contact.restitution)
+            lossy = isinstance(restitution, (int, float)) and restitution > 0
+            values["chain.material"] = SEED_MATERIALS["lossy" if lossy else "elastic"]
+        scene = base.replace(**values) if values else base
+        solvers.check(scene)
+        scenes.append(scene)
+    kind = base.solver.kind
+    carried = [k for k in TABLE_KEYS if k not in keys and kind in spec_of(k).solvers]
+    columns = ["point"] + keys + carried + list(OBSERVABLES) + ["crc32"]
+    identity = json.dumps({"format": FORMAT, "base": base.to_dict(), "axes": axes,
+                           "seed_materials": seed_materials}, sort_keys=True, default=str)
+    sweep_id = hashlib.sha256(identity.encode()).hexdigest()[:16]
+    return Plan(base, axes, seed_materials, scenes, columns, sweep_id)
