@@ -77,6 +77,7 @@ F_U, F_V, F_A, F_P, F_P2, F_PHI, F_K, F_M, F_FL, F_KEEP, F_D, F_HS = range(12)
 FIELDS = F_HS + 9
 # per-lane event rows, after the single-chain kernel's EV_* layout
 _V_PREV, _A_PREV, _U_PREV, _DONE, _LIMIT = K.EV_SIZE, K.EV_SIZE + 1, K.EV_SIZE + 2, K.EV_SIZE + 3, K.EV_SIZE + 4
+_A_PREV2 = K.EV_A_PREV2
 EVENTS = K.EV_SIZE + 5
 
 
@@ -140,6 +141,8 @@ class ChainOutcome:
     t_peak_us: float | None
     F_out_kN: float | None
     t_F_out_us: float | None
+    F_tail_net_kN: float | None
+    t_F_tail_net_us: float | None
     KE_in_J: float
     dt_us: float
     steps: int
@@ -288,8 +291,11 @@ def _watch_tail(S, t, E, step, tail_wall):
         at = S[t + _A + np.uint64(l)]
         vp = E[_V_PREV, l]
         ap = E[_A_PREV, l]
-        complete = (E[K.EV_KE_FOUND, l] > 0.0) & ((E[K.EV_F_FOUND, l] > 0.0) | (not tail_wall[l]))
-        hits += ((vp * ap > 0.0) & (vt * at <= 0.0)) | ((vp > 0.0) & (vt <= 0.0)) | (step >= E[_LIMIT, l]) | complete
+        ke = E[K.EV_KE_FOUND, l] > 0.0
+        complete = ke & ((E[K.EV_F_FOUND, l] > 0.0) | (not tail_wall[l]))
+        net = (not ke) & (E[K.EV_N_FOUND, l] == 0.0) & (ap > 0.0) & (at <= ap)
+        hits += ((vp * ap > 0.0) & (vt * at <= 0.0)) | ((vp > 0.0) & (vt <= 0.0)) | (step >= E[_LIMIT, l]) \
+            | complete | net
     finished = 0
     if hits:
         for l in range(W):
@@ -319,12 +325,23 @@ def _watch_tail(S, t, E, step, tail_wall):
                     E[K.EV_F_BRACKET + 1, l] = v_prev
                     E[K.EV_F_BRACKET + 2, l] = ut
                     E[K.EV_F_BRACKET + 3, l] = vt
+            if E[K.EV_KE_FOUND, l] == 0.0 and E[K.EV_N_FOUND, l] == 0.0:
+                # the first maximum of the net force towards the tail, before the kinetic-energy peak
+                a_prev2 = E[_A_PREV2, l]
+                if a_prev > 0.0 and at <= a_prev and a_prev2 < a_prev and \
+                        0.5 * vt * vt / S[t + _M + np.uint64(l)] > E[K.EV_THRESHOLD, l]:
+                    E[K.EV_N_FOUND, l] = 1.0
+                    E[K.EV_N_STEP, l] = step
+                    E[K.EV_N_BRACKET, l] = a_prev2
+                    E[K.EV_N_BRACKET + 1, l] = a_prev
+                    E[K.EV_N_BRACKET + 2, l] = at
             if (E[K.EV_KE_FOUND, l] > 0.0 and (E[K.EV_F_FOUND, l] > 0.0 or not tail_wall[l])) \
                     or step >= E[_LIMIT, l]:
                 E[_DONE, l] = step
                 finished += 1
     for l in range(W):
         E[_V_PREV, l] = S[t + _V + np.uint64(l)]
+        E[_A_PREV2, l] = E[_A_PREV, l]
         E[_A_PREV, l] = S[t + _A + np.uint64(l)]
         E[_U_PREV, l] = S[t + _U + np.uint64(l)]
     return finished
@@ -482,9 +499,8 @@ def _warm_up(integrate, n: int) -> None:
 
 
 def _refine(events: np.ndarray, setup: ChainSetup, ke_in: float, steps: int) -> ChainOutcome:
-    """E_K, t_peak, F_out, t_F from one chain's brackets (observables.first_peaks, as the solver)."""
+    """The first-peak observables from one chain's brackets (observables.first_peaks, as the solver)."""
     dt = setup.dt_us
-    e_k, t_peak, f_out, t_f = first_peaks(events, grains=setup.grains, tail_mass_mg=setup.masses_mg[-1],
-                                          ke_in_J=ke_in, k_tail=setup.k_tail, exponent=setup.exponent,
-                                          dt_us=dt)
-    return ChainOutcome(e_k, t_peak, f_out, t_f, float(ke_in), dt, steps)
+    peaks = first_peaks(events, grains=setup.grains, tail_mass_mg=setup.masses_mg[-1], ke_in_J=ke_in,
+                        k_tail=setup.k_tail, exponent=setup.exponent, dt_us=dt)
+    return ChainOutcome(*peaks, float(ke_in), dt, steps)

@@ -15,12 +15,16 @@ unloading branch only when ω > 0, a wall term only where a wall exists, and
 the recording of only the series asked for. Everything else is dead code that
 is never compiled.
 
-While it runs, the kernel watches the tail grain for the two first-peak
+While it runs, the kernel watches the tail grain for the first-peak
 observables (seed §2.3.2): the first maximum of its kinetic energy (the power
-m·v·a changes sign from + to −) and then the first maximum of its overlap
-with the tail wall (v changes sign). It stores the bracketing states in
-``events`` so the caller can refine them to O(dt⁴) (observables.py) and,
-when only those are wanted, stops as soon as they are known.
+m·v·a changes sign from + to −), the first maximum before it of the net
+force m·a pushing it towards the tail (the seed's own F_out, "the first
+minimum felt by the last grain" in the seed's sign convention, where a force
+into the wall is negative) and then the first maximum of its overlap with the
+tail wall (v changes sign). It stores the
+bracketing states in ``events`` so the caller can refine them
+(observables.py) and, when only those are wanted, stops as soon as they are
+known.
 
 Speed (measured by ``taperchain bench``, discrete/bench.py). The force pass
 is branchless so that LLVM vectorises it (``vsqrtpd``): each contact's
@@ -58,7 +62,10 @@ from .restitution import H_FACTOR, H_PREV, H_PREV2
 EV_THRESHOLD, EV_KE_FOUND, EV_KE_STEP, EV_F_FOUND, EV_F_STEP = 0, 1, 2, 3, 4
 EV_KE_BRACKET = 5   # v0, a0, v1, a1 of the tail grain around the KE peak
 EV_F_BRACKET = 9    # u0, v0, u1, v1 of the tail grain around the wall-overlap peak
-EV_SIZE = 13
+EV_N_FOUND, EV_N_STEP = 13, 14
+EV_N_BRACKET = 15   # a at steps k−2, k−1, k around the first maximum of the tail grain's net force
+EV_A_PREV2 = 18     # the tail grain's acceleration two steps back (carried across calls)
+EV_SIZE = 19
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -76,7 +83,7 @@ class KernelSpec:
     record: int = 0              # 0 nothing, 1 head velocity, 2 all grains (u, v)
     record_forces: bool = False  # contact forces (pairs, head wall, tail wall)
     record_energy: bool = False  # system potential energy
-    stop_at_peaks: bool = True   # stop once E_K (and F_out) are known
+    stop_at_peaks: bool = True   # stop once E_K (and F_out) are known (F_tail_net comes before E_K)
     integrator: str = "verlet"
 
 
@@ -169,9 +176,11 @@ def build_kernel(spec: KernelSpec):
         threshold = events[EV_THRESHOLD]
         ke_found = events[EV_KE_FOUND] > 0.0
         f_found = events[EV_F_FOUND] > 0.0
+        n_found = events[EV_N_FOUND] > 0.0
         v_prev = v[t]
         a_prev = acc[t]
         u_prev = u[t]
+        a_prev2 = events[EV_A_PREV2]
         for step in range(step0 + 1, step0 + nsteps + 1):
             pe = 0.0
             for w in weights:
@@ -205,6 +214,17 @@ def build_kernel(spec: KernelSpec):
                     events[EV_F_BRACKET + 1] = v_prev
                     events[EV_F_BRACKET + 2] = u[t]
                     events[EV_F_BRACKET + 3] = vt
+            if not (ke_found or n_found):
+                # the first maximum of the net force m·a towards the tail on the tail grain, before its
+                # kinetic-energy peak: a stops rising while positive, the grain well under way
+                if a_prev > 0.0 and at <= a_prev and a_prev2 < a_prev and 0.5 * vt * vt / inv_mass[t] > threshold:
+                    n_found = True
+                    events[EV_N_FOUND] = 1.0
+                    events[EV_N_STEP] = step
+                    events[EV_N_BRACKET] = a_prev2
+                    events[EV_N_BRACKET + 1] = a_prev
+                    events[EV_N_BRACKET + 2] = at
+            a_prev2 = a_prev
             v_prev = vt
             a_prev = at
             u_prev = u[t]
@@ -224,7 +244,9 @@ def build_kernel(spec: KernelSpec):
                     if want_energy:
                         rec_pe[r] = pe
             if stop and ke_found and (f_found or not tail_wall):
+                events[EV_A_PREV2] = a_prev2
                 return step
+        events[EV_A_PREV2] = a_prev2
         return step0 + nsteps
 
     return integrate, accelerations

@@ -157,12 +157,14 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
         log.warning("interrupted at t = %.6g µs; keeping the %d steps done", done * dt, done)
 
     masses = chain.masses_mg
-    e_k, t_peak, f_out, t_f = first_peaks(events, grains=grains, tail_mass_mg=masses[-1], ke_in_J=ke_in,
-                                          k_tail=k_tail, exponent=problem.exponent, dt_us=dt)
+    e_k, t_peak, f_out, t_f, f_net, t_net = first_peaks(events, grains=grains, tail_mass_mg=masses[-1],
+                                                        ke_in_J=ke_in, k_tail=k_tail, exponent=problem.exponent,
+                                                        dt_us=dt)
     energy = 0.5 * float(np.sum(masses * v * v)) + potential_energy_J(chain, u, problem.exponent)
     energy_error = None if problem.lossy else (energy - ke_in) / ke_in
     observables = Observables(KE_in_J=ke_in, E_K=e_k, t_peak_us=t_peak, F_out_kN=f_out, t_F_out_us=t_f,
-                              energy_error=energy_error, energy_final_J=energy)
+                              F_tail_net_kN=f_net, t_F_tail_net_us=t_net, energy_error=energy_error,
+                              energy_final_J=energy)
     recorded = {}
     if series:
         used = done // rec_every + 1
@@ -238,7 +240,8 @@ def solve_many(scenes) -> list[Run]:
     runs = []
     for scene, problem, o in zip(scenes, problems, outcomes):
         obs = Observables(KE_in_J=o.KE_in_J, E_K=o.E_K, t_peak_us=o.t_peak_us, F_out_kN=o.F_out_kN,
-                          t_F_out_us=o.t_F_out_us)
+                          t_F_out_us=o.t_F_out_us, F_tail_net_kN=o.F_tail_net_kN,
+                          t_F_tail_net_us=o.t_F_tail_net_us)
         cost = Cost(steps=o.steps, dt_us=o.dt_us, kernel_s=timing.kernel_s / count, wall_s=wall,
                     grain_steps=o.steps * problem.chain.grains)
         runs.append(Run(NAME, scene, problem.chain, obs, cost, {},

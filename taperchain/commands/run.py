@@ -65,6 +65,8 @@ def _print_human(s: dict, scene) -> None:
           f"{scene.impact.velocity_m_s:g} m/s into the {scene.impact.end} end")
     print(f"  E_K      = {fmt(s['E_K'], '.6f')}   (tail KE first peak / KE_in, at {fmt(s['t_peak_us'], '.3f')} µs)")
     print(f"  F_out    = {fmt(s['F_out_kN'], '.5g')} kN (first peak on the tail wall, at {fmt(s['t_F_out_us'], '.3f')} µs)")
+    print(f"  F_tail   = {fmt(s['F_tail_net_kN'], '.5g')} kN (the seed's F_out: first peak of the net force on the "
+          f"tail grain, at {fmt(s['t_F_tail_net_us'], '.3f')} µs)")
     if s["energy_error"] is not None:
         balance = f"energy error = {s['energy_error']:.2e}"
     else:  # lossy: what the losses have left by the end of the run

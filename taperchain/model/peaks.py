@@ -9,6 +9,10 @@ independent of where the steps happen to fall:
   of a on the interpolant of v (:func:`kinetic_energy_peak`);
 - a wall overlap u(t), with du/dt = v: the peak overlap at the zero of v
   (:func:`overlap_peak`), whose force is k·u_max^(n−1) for a power law.
+
+A quantity known only by its values (a net force m·a, whose rate is not
+stepped) is bracketed by three consecutive samples and its extremum taken at
+the vertex of the parabola through them (:func:`parabola_extremum`).
 """
 from __future__ import annotations
 
@@ -59,6 +63,29 @@ def hermite_extremum(y0: float, d0: float, y1: float, d1: float, h: float) -> tu
     s = min(max(inside[0] if inside else (0.0 if abs(d0) < abs(d1) else 1.0), 0.0), 1.0)
     value = y0 + h * d0 * s + c2 * s * s + c3 * s**3
     return s * h, value
+
+
+@dataclass(frozen=True)
+class Samples:
+    """Three consecutive samples y at steps ``step − 2``, ``step − 1``, ``step``, the middle one extreme."""
+
+    step: int
+    y0: float
+    y1: float
+    y2: float
+
+
+def parabola_extremum(samples: Samples, *, dt_us: float) -> tuple[float, float]:
+    """(time µs, value) at the vertex of the parabola through three equally spaced samples.
+
+    With curvature c = y0 − 2y1 + y2 the vertex is s = (y0 − y2)/(2c) steps after
+    the middle sample (|s| ≤ ½ when the middle one is the extreme) and its value
+    y1 − (y0 − y2)²/(8c).
+    """
+    c = samples.y0 - 2.0 * samples.y1 + samples.y2
+    s = 0.0 if c == 0.0 else min(max(0.5 * (samples.y0 - samples.y2) / c, -0.5), 0.5)
+    value = samples.y1 - 0.125 * (samples.y0 - samples.y2) ** 2 / c if c != 0.0 else samples.y1
+    return (samples.step - 1 + s) * dt_us, value
 
 
 def kinetic_energy_peak(bracket: Bracket, *, mass_mg: float, dt_us: float) -> tuple[float, float]:

@@ -7,8 +7,10 @@ The observables have one definition for every solver (seed §2.3.2, Appendix E):
   the head grain's initial kinetic energy (``KE_in_J``);
 - ``F_out_kN``: the first peak of the force the tail grain puts on the tail
   wall — what a protected object feels (None without a tail wall);
-- ``F_tail_net_kN``: the seed's own F_out, the magnitude of the first minimum
-  of the net force m·a on the tail grain (None where not computed);
+- ``F_tail_net_kN``: the seed's own F_out (§2.3.2, "the first minimum felt by
+  the last grain", negative being into the wall): the first peak of the net
+  force m·a pushing the tail grain towards the tail, before its kinetic-energy
+  peak (None where not computed);
 - ``energy_error``: the relative change of the total energy over the run
   (None where the model dissipates and no account is kept);
 - ``energy_final_J``: the energy left in the system at the end.

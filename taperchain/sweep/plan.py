@@ -24,7 +24,7 @@ TABLE_KEYS = (
     "contact.exponent", "contact.restitution", "contact.unloading_switch", "run.integrator", "run.timestep_us",
     "run.contact_time_fraction", "run.duration_us",
 )
-OBSERVABLES = ("E_K", "F_out_kN", "t_peak_us", "t_F_out_us", "KE_in_J", "dt_us", "steps")
+OBSERVABLES = ("E_K", "F_out_kN", "F_tail_net_kN", "t_peak_us", "t_F_out_us", "KE_in_J", "dt_us", "steps")
 #: Seed §1.3.2: Ti6Al4V grains for elastic (ω = 0) runs, SiC for lossy ones.
 SEED_MATERIALS = {"elastic": "Ti6Al4V", "lossy": "SiC"}
 #: At most this many grid points.
@@ -64,7 +64,7 @@ def _cell(path: str, value):
 def observable_cells(run) -> list:
     """The observable columns of one run, in :data:`OBSERVABLES` order."""
     o, c = run.observables, run.cost
-    return [o.E_K, o.F_out_kN, o.t_peak_us, o.t_F_out_us, o.KE_in_J, c.dt_us, c.steps]
+    return [o.E_K, o.F_out_kN, o.F_tail_net_kN, o.t_peak_us, o.t_F_out_us, o.KE_in_J, c.dt_us, c.steps]
 
 
 def plan_sweep(base: Scene, axes: list[tuple[str, list]], *, seed_materials: bool = False) -> Plan:

@@ -49,7 +49,7 @@ def test_batch_equals_single_chain_kernel_to_rounding(pairs):
         assert batch.steps == single.cost.steps, name
         assert batch.dt_us == single.cost.dt_us, name
         assert batch.KE_in_J == pytest.approx(single.observables.KE_in_J, rel=1e-15), name
-        for field in ("E_K", "F_out_kN", "t_peak_us", "t_F_out_us"):
+        for field in ("E_K", "F_out_kN", "t_peak_us", "t_F_out_us", "F_tail_net_kN", "t_F_tail_net_us"):
             a, b = getattr(single.observables, field), getattr(batch, field)
             if a is None:
                 assert b is None, (name, field)

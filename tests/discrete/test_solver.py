@@ -168,6 +168,23 @@ def test_peak_refinement_is_independent_of_step_phase():
     assert a == pytest.approx(b, abs=1e-7)
 
 
+def test_seed_F_out_is_the_first_peak_of_the_net_force_on_the_tail_grain():
+    # seed §2.3.2: F_out is "the first minimum felt by the last grain" (a force into the wall is
+    # negative there): the peak of F_(N−1,N) − F_wall before the tail's KE peak. For N = 20, q = 0,
+    # Ti6Al4V at 10 m/s it is ≈ 1.43 kN against the wall force's 3.63 kN (an independent check).
+    r = run("chain.grains=20", "chain.taper=0", "run.duration_us=200", "outputs.series=['contact_forces']",
+            "outputs.interval_us=0.01", recording=True)
+    f = r.series["contact_forces"]
+    net = f.column("F_19_20_kN") - f.column("F_20_tailwall_kN")
+    o = r.observables
+    before = f.t_us < o.t_peak_us
+    # the refined peak is the sampled maximum to the sampling error (0.01 µs of a ~30 µs pulse)
+    assert o.F_tail_net_kN == pytest.approx(net[before].max(), rel=1e-4)
+    assert o.F_tail_net_kN == pytest.approx(1.43, abs=0.01)
+    assert o.t_F_tail_net_us == pytest.approx(f.t_us[before][np.argmax(net[before])], abs=0.02)
+    assert o.t_F_tail_net_us < o.t_peak_us < o.t_F_out_us
+
+
 def test_small_end_impact_uses_growing_radii():
     r = run("impact.end=small", "chain.taper=0.05", "chain.grains=5")
     assert np.allclose(r.chain.radii_mm, 5.0 * 1.05 ** np.arange(5))
