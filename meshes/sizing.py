@@ -37,7 +37,7 @@ from taperchain.model.chain import Chain
 from taperchain.model.scene import MeshKeys, Scene, chain_of
 from taperchain.model.units import mm_us
 
-#: Auto h_contact = a / this (about 10 elements across the contact radius, FEM_NOTES.md).
+#: Auto h_contact = a / this (about 10 elements across the contact radius, a common rule; docs/meshes.md).
 ELEMENTS_PER_CONTACT_RADIUS = 10.0
 #: Auto h_bulk = R / this, per dimension (2-D is cheap: resolve the volume to ~1e-3).
 BULK_DIVISIONS = {2: 16.0, 3: 6.0}

@@ -52,7 +52,7 @@ def test_pulse_dispersed_into_noise_is_flagged():
 def test_long_chain_forms_nesterenkos_solitary_wave():
     # monodisperse, no walls, N = 220: the peak grain speed settles at 0.68 v0 and the
     # wave speed matches the long-wave solitary wave V_s = (4/5)^(2/5) c^(4/5) v_m^(1/5),
-    # c² = 2E/(πρ(1 − ν²)) (PHYSICS.md) to 1 % (measured 0.6816 and −0.78 %)
+    # c² = 2E/(πρ(1 − ν²)) (Nesterenko, Dynamics of Heterogeneous Materials, §1.2) to 1 % (measured 0.6816 and −0.78 %)
     r = solve(scene("chain.grains=220", "chain.taper=0", "walls.head=none", "walls.tail=none",
                     "run.duration_us=1900", "outputs.interval_us=0.05"), series=("velocities",))
     v, t = r.series["velocities"].values, r.series["velocities"].t_us

@@ -76,7 +76,7 @@ def test_single_grain_on_a_wall_matches_hertz_contact_time(wall, stiffening):
     t_contact = t[i] + (t[i + 1] - t[i]) * u[i] / (u[i] - u[i + 1])
     m, radius = c.masses_mg[0], c.radii_mm[0]
     e_star = stiffening * c.material.contact_modulus_GPa  # rigid wall: D/2, E* doubles
-    hertz = 2.868 * (m * m / (radius * e_star**2 * 0.01)) ** 0.2   # PHYSICS.md
+    hertz = 2.868 * (m * m / (radius * e_star**2 * 0.01)) ** 0.2   # Johnson, Contact Mechanics §11.4
     assert t_contact == pytest.approx(hertz, rel=1e-3)
     # and the exact constant 2·I(5/2)·(15/16)^(2/5) = 2.86827 (taperchain.model.hertz) to 1e-5
     exact = contact_time_us(m, c.wall_strength("tail"), 0.01, 2.5)

@@ -10,7 +10,7 @@ from meshes.sizing import ELEMENTS_PER_CONTACT_RADIUS, hertz_contact_radius_mm
 
 
 def test_hertz_contact_radius_matches_the_fem_notes_example():
-    # FEM_NOTES.md: a 5 mm Ti6Al4V pair at 10 m/s has δ_max ≈ 0.065 mm and a ≈ 0.4 mm.
+    # Hertz (taperchain.model.hertz): a 5 mm Ti6Al4V pair at 10 m/s has δ_max ≈ 0.065 mm and a ≈ 0.4 mm.
     from taperchain.model.materials import MATERIALS
 
     ti = MATERIALS["Ti6Al4V"]
