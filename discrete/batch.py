@@ -179,17 +179,20 @@ _ONE = np.uint64(W)
 
 
 @numba.njit(inline="always")
-def _contact(S, r, d, l, form, m_exp, lossy, correct, floor):
+def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor):
     """Force of the contact stored in row ``r`` at overlap d: the shared law (contact_law.py).
 
-    Its restitution history lives in the row's P, P2, PHI slots (restitution.py).
+    Its restitution history lives in the row's P (both switches), P2 and PHI
+    (the located switch) slots (restitution.py); ``correct`` applies the located
+    switch's turn correction (False where no lane turns).
     """
     p1 = S[r + _P + l]
     f, dd, new, _ = contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l],
                             form, m_exp, floor, lossy, correct)
     if lossy:
-        S[r + _P2 + l] = p1
-        S[r + _PHI + l] = new
+        if located:
+            S[r + _P2 + l] = p1
+            S[r + _PHI + l] = new
         S[r + _P + l] = dd
     return f
 
@@ -233,7 +236,7 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
         a0 = S[r + _A + l]
         S[r + _U + l] += S[r + hs + l] * S[r + _V + l] + S[r + hh + l] * a0
         S[r + _V + l] += S[r + hk + l] * a0
-        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, floor)
+        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor)
     for i in range(front):
         q = r + _ROW
         if located:
@@ -251,23 +254,23 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
             if fixes:
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, floor))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, True, floor))
             else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, False, floor))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, False, floor))
             r = q
             continue
         for lane in range(width):
             l = np.uint64(lane)
             u1 = _drift(S, q, r, l, hs, hh, hk)
-            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, floor)
+            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor)
             _kick(S, r, q, l, hk, f)
         r = q
     if front == n - 1:
         for lane in range(width):
             l = np.uint64(lane)
-            f = _contact(S, r, S[r + _U + l], l, form, m_exp, lossy, located, floor)
+            f = _contact(S, r, S[r + _U + l], l, form, m_exp, lossy, located, located, floor)
             acc = (S[r + _FL + l] - f) * S[r + _M + l]
             S[r + _A + l] = acc
             S[r + _V + l] += S[r + hk + l] * acc

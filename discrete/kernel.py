@@ -104,9 +104,10 @@ def build_kernel(spec: KernelSpec):
             p1 = previous[H_PREV, j]
             f, d, new, loading = contact(d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], keep,
                                          form, m_exp, floor, lossy, correct)
-            previous[H_PREV2, j] = p1
             previous[H_PREV, j] = d
-            previous[H_FACTOR, j] = new
+            if correct:  # the located switch also keeps δ_{m−2} and φ (the seed rule needs only δ_{m−1})
+                previous[H_PREV2, j] = p1
+                previous[H_FACTOR, j] = new
         else:
             f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, form, m_exp, floor, lossy, correct)
         pe = loading * d / n_exp if want_energy else 0.0
