@@ -16,7 +16,7 @@ import numpy as np
 from discrete.analysis import fit_power_law, half_period_exact_us, half_periods_us
 from discrete.analysis.fluctuations import exponential_plateau, fit_exponential_plateau
 
-from taperchain.scene import chain_of
+from taperchain.model.scene import chain_of
 
 from .common import Coefficient, FigureResult, base_scene, keys, new_figure, record
 
@@ -48,15 +48,16 @@ def single_grain(ctx) -> FigureResult:
         half = half_period_exact_us(chain_probe.masses_mg[0], a, 0.01, n)
         result = record(scene, duration_us=3.0 * 2.0 * half, interval_us=half / 400.0,
                         series=("positions", "velocities", "kinetic_energy"))
-        s = result.series
-        u = s["z_mm"][:, 0] - result.chain.centres_mm[0]
+        t = result.series["positions"].t_us
+        u = result.series["positions"].values[:, 0] - result.chain.centres_mm[0]
+        v = result.series["velocities"].values[:, 0]
         force = n * a * np.abs(u) ** (n - 1.0) * -np.sign(u)
-        ke = s["ke_J"][:, 0] / result.KE_in_J
-        ax[0, 0].plot(s["t_us"], ke, label=f"n = {n:g}")
-        ax[0, 1].plot(u, s["v_m_s"][:, 0], label=f"n = {n:g}")
+        ke = result.series["kinetic_energy"].values[:, 0] / result.observables.KE_in_J
+        ax[0, 0].plot(t, ke, label=f"n = {n:g}")
+        ax[0, 1].plot(u, v, label=f"n = {n:g}")
         ax[0, 2].plot(u, force, label=f"n = {n:g}")
-        tables[f"n{n:g}"] = {"t_us": s["t_us"], "u_mm": u, "v_m_s": s["v_m_s"][:, 0], "ke_over_ke_in": ke, "F_kN": force}
-        measured = half_periods_us(s["t_us"], u)
+        tables[f"n{n:g}"] = {"t_us": t, "u_mm": u, "v_m_s": v, "ke_over_ke_in": ke, "F_kN": force}
+        measured = half_periods_us(t, u)
         coefficients.append(Coefficient(f"T (n = {n:g}, 10 m/s) µs", float(2.0 * measured.mean()), None,
                                         f"exact eq. 1.9: {2.0 * half:.4g} µs; seed: n = 2.5 period longer"))
     ax[0, 0].set(xlabel="t (µs)", ylabel="KE/KE_in", title="(a)")
@@ -84,8 +85,9 @@ def _half_period_data(ctx):
             probe = chain_of(scene)
             exact = half_period_exact_us(probe.masses_mg[0], probe.wall_strength("tail"), v / 1000.0, n)
             result = record(scene, duration_us=4.2 * exact, interval_us=exact / 1000.0, series=("positions",))
-            u = result.series["z_mm"][:, 0] - result.chain.centres_mm[0]
-            rows.append((n, v / 1000.0, float(half_periods_us(result.series["t_us"], u)[:4].mean()), exact))
+            positions = result.series["positions"]
+            u = positions.values[:, 0] - result.chain.centres_mm[0]
+            rows.append((n, v / 1000.0, float(half_periods_us(positions.t_us, u)[:4].mean()), exact))
     return np.array(rows)
 
 
@@ -140,30 +142,30 @@ def _two_grains(ctx):
 def two_grain_phase_space(ctx) -> FigureResult:
     """Fig. 1.6: velocity and position phase spaces of two grains, first 120 µs."""
     result = ctx.memo("two_grains", lambda: _two_grains(ctx))
-    s = result.series
-    u = s["z_mm"] - result.chain.centres_mm[None, :]
+    t = result.series["positions"].t_us
+    u = result.series["positions"].values - result.chain.centres_mm[None, :]
+    v = result.series["velocities"].values
     fig, ax = new_figure(1, 2, width=4.5, height=4.0)
-    ax[0, 0].plot(s["v_m_s"][:, 0], s["v_m_s"][:, 1], lw=0.8)
+    ax[0, 0].plot(v[:, 0], v[:, 1], lw=0.8)
     ax[0, 0].set(xlabel="v_head (m/s)", ylabel="v_tail (m/s)", title="(a) velocity")
     ax[0, 1].plot(u[:, 0], u[:, 1], lw=0.8)
     ax[0, 1].set(xlabel="u_head (mm)", ylabel="u_tail (mm)", title="(b) position")
-    table = {"t_us": s["t_us"], "v_head_m_s": s["v_m_s"][:, 0], "v_tail_m_s": s["v_m_s"][:, 1],
-             "u_head_mm": u[:, 0], "u_tail_mm": u[:, 1]}
-    return FigureResult(fig, {"": table}, [Coefficient("max |v_tail| (m/s)", float(np.abs(s["v_m_s"][:, 1]).max()), None)])
+    table = {"t_us": t, "v_head_m_s": v[:, 0], "v_tail_m_s": v[:, 1], "u_head_mm": u[:, 0], "u_tail_mm": u[:, 1]}
+    return FigureResult(fig, {"": table}, [Coefficient("max |v_tail| (m/s)", float(np.abs(v[:, 1]).max()), None)])
 
 
 def two_grain_overlap(ctx) -> FigureResult:
     """Fig. 1.8: overlap of the two grains as a percentage of R₁ + R₂ = 10 mm."""
     result = ctx.memo("two_grains", lambda: _two_grains(ctx))
-    s = result.series
-    u = s["z_mm"] - result.chain.centres_mm[None, :]
+    t = result.series["positions"].t_us
+    u = result.series["positions"].values - result.chain.centres_mm[None, :]
     overlap_pct = 100.0 * (u[:, 0] - u[:, 1]) / float(result.chain.radii_mm.sum())
     fig, ax = new_figure(1, 1, width=6.0)
-    ax[0, 0].plot(s["t_us"], overlap_pct)
+    ax[0, 0].plot(t, overlap_pct)
     ax[0, 0].axhline(0.0, color="k", lw=0.5)
     ax[0, 0].set(xlabel="t (µs)", ylabel="δ/(R₁+R₂) (%)")
     closed = overlap_pct > 0
     openings = int(np.count_nonzero(closed[:-1] & ~closed[1:]))
     coefficients = [Coefficient("max δ/(R₁+R₂) (%)", float(overlap_pct.max()), None),
                     Coefficient("losses of contact in 120 µs", openings, None, "seed: at G, J and the start of F")]
-    return FigureResult(fig, {"": {"t_us": s["t_us"], "overlap_percent": overlap_pct}}, coefficients)
+    return FigureResult(fig, {"": {"t_us": t, "overlap_percent": overlap_pct}}, coefficients)

@@ -144,8 +144,9 @@ def _tail_energy(ctx, grains: int) -> FigureResult:
     for k, q in enumerate(tapers):
         scene = base_scene(**keys(grains=grains, taper=q, restitution=0.05, material="SiC"))
         r = record(scene, duration_us=500.0, interval_us=0.2, series=("kinetic_energy",))
-        ke = on_grid(t_grid, r.series["t_us"], r.series["ke_J"][:, -1])
-        ke_in = r.KE_in_J
+        ke_series = r.series["kinetic_energy"]
+        ke = on_grid(t_grid, ke_series.t_us, ke_series.values[:, -1])
+        ke_in = r.observables.KE_in_J
         table[f"ke_tail_J_q{label(q)}"] = ke
         ax[k, 0].plot(t_grid, ke, lw=0.7)
         ax[k, 0].set(ylabel="KE (J)", title=f"q = {label(q)}")
@@ -217,21 +218,22 @@ def tail_grains(ctx) -> FigureResult:
     passage = {}
     for k, (q, (lo, hi)) in enumerate(zip(tapers, windows)):
         r = runs[q]
-        s = r.series
-        show = (s["t_us"] >= lo) & (s["t_us"] <= hi)
-        u_um = 1000.0 * (s["z_mm"] - r.chain.centres_mm[None, :])
+        t = r.series["positions"].t_us
+        v, ke = r.series["velocities"].values, r.series["kinetic_energy"].values
+        show = (t >= lo) & (t <= hi)
+        u_um = 1000.0 * (r.series["positions"].values - r.chain.centres_mm[None, :])
         for i in grains:
             name = f"grain{i + 1}_q{label(q)}"
-            for column, values in (("u_um", u_um[:, i]), ("v_m_s", s["v_m_s"][:, i]), ("ke_J", s["ke_J"][:, i])):
-                table[f"{column}_{name}"] = on_grid(t_grid, s["t_us"], values)
-            for a, y in zip(ax[:, k], (u_um[:, i], s["v_m_s"][:, i], s["ke_J"][:, i])):
-                a.plot(s["t_us"][show], y[show], lw=0.8, label=f"{i + 1}")
-            passage[(q, i)] = _first_passage(s["t_us"], s["v_m_s"][:, i])
+            for column, values in (("u_um", u_um[:, i]), ("v_m_s", v[:, i]), ("ke_J", ke[:, i])):
+                table[f"{column}_{name}"] = on_grid(t_grid, t, values)
+            for a, y in zip(ax[:, k], (u_um[:, i], v[:, i], ke[:, i])):
+                a.plot(t[show], y[show], lw=0.8, label=f"{i + 1}")
+            passage[(q, i)] = _first_passage(t, v[:, i])
         for what in ("onset", "peak", "reverse", "end"):
             times[f"{what}_us_q{label(q)}"] = np.array([passage[(q, i)][what] for i in grains])
         times[f"radius_mm_q{label(q)}"] = r.chain.radii_mm[10:15]
         times[f"z0_mm_q{label(q)}"] = r.chain.centres_mm[10:15]
-        times[f"vmax_m_s_q{label(q)}"] = s["v_m_s"][:, 10:15].max(axis=0)
+        times[f"vmax_m_s_q{label(q)}"] = v[:, 10:15].max(axis=0)
         letters = "abc" if k == 0 else "def"
         for a, ylabel, letter in zip(ax[:, k], ("u (µm)", "v (m/s)", "KE (J)"), letters):
             a.set(ylabel=ylabel, title=f"({letter}) q = {label(q)}")
@@ -243,7 +245,7 @@ def tail_grains(ctx) -> FigureResult:
 def _tail_grain_numbers(runs, passage, times) -> list[Coefficient]:
     """Fig. 2.6: the radii and the times the seed's text states, ours beside them."""
     mono, taper = runs[0.0], runs[0.1]
-    c = [Coefficient("KE_in (J), SiC, r = 5 mm, 10 m/s", mono.KE_in_J, 0.0838)]
+    c = [Coefficient("KE_in (J), SiC, r = 5 mm, 10 m/s", mono.observables.KE_in_J, 0.0838)]
     c += [Coefficient(f"r_{i + 1} (mm), q = 0.1", float(taper.chain.radii_mm[i]), seed)
           for i, seed in zip(range(10, 15), SEED_RADII_MM)]
     p0, p1 = (lambda i: passage[(0.0, i)]), (lambda i: passage[(0.1, i)])
@@ -257,15 +259,16 @@ def _tail_grain_numbers(runs, passage, times) -> list[Coefficient]:
           Coefficient("q = 0: first KE peak of grain 13 (µs)", float(p0(12)["peak"]), 62.5),
           Coefficient("q = 0: first KE peak of the tail grain 15 (µs)", float(p0(14)["peak"]), None),
           Coefficient("q = 0: tail grain rebounds (v = 0) at (µs)", float(p0(14)["reverse"]), None)]
-    s = mono.series
-    lo, hi = p0(10)["onset"], p0(10)["end"] if np.isfinite(p0(10)["end"]) else s["t_us"][-1]
-    inside = np.flatnonzero((s["t_us"] >= lo) & (s["t_us"] <= hi))
-    j = inside[np.argmax(s["system_pe_J"][inside])]
-    total = s["system_ke_J"][j] + s["system_pe_J"][j]
+    energy = mono.series["energy"]
+    t, kinetic, potential = energy.t_us, energy.column("KE_J"), energy.column("PE_J")
+    lo, hi = p0(10)["onset"], p0(10)["end"] if np.isfinite(p0(10)["end"]) else t[-1]
+    inside = np.flatnonzero((t >= lo) & (t <= hi))
+    j = inside[np.argmax(potential[inside])]
+    total = kinetic[j] + potential[j]
     first = min(range(10, 15), key=lambda i: p0(i)["reverse"])
-    c += [Coefficient("q = 0: system PE maximum at (µs)", float(s["t_us"][j]), 77.0,
+    c += [Coefficient("q = 0: system PE maximum at (µs)", float(t[j]), 77.0,
                       "seed: 'nearly all energy is briefly stored as elastic potential energy'"),
-          Coefficient("q = 0: PE/(KE + PE) there", float(s["system_pe_J"][j] / total), "nearly 1"),
+          Coefficient("q = 0: PE/(KE + PE) there", float(potential[j] / total), "nearly 1"),
           Coefficient("q = 0: first of grains 11–15 to reverse", f"grain {first + 1} at {p0(first)['reverse']:.2f} µs",
                       "grain 14", "seed: while the tail grain is still compressing the wall")]
     c += [Coefficient("q = 0.1: grains 11–15 receive and reflect the pulse (µs)",
@@ -281,8 +284,8 @@ def _tail_grain_numbers(runs, passage, times) -> list[Coefficient]:
           Coefficient("tail rebound time, q = 0.1 / q = 0", float(p1(14)["reverse"] / p0(14)["reverse"]), 0.5,
                       "seed: 'about half the time'")]
     for q, r in runs.items():
-        s, at = r.series, passage[(q, 14)]["reverse"]
-        ke = s["ke_J"][np.searchsorted(s["t_us"], at), 10:15] / r.KE_in_J
+        s, at = r.series["kinetic_energy"], passage[(q, 14)]["reverse"]
+        ke = s.values[np.searchsorted(s.t_us, at), 10:15] / r.observables.KE_in_J
         c.append(Coefficient(f"q = {label(q)}: KE_i/KE_in of grains 11–15 at the tail rebound",
                              ", ".join(f"{x:.3f}" for x in ke), None,
                              "seed: all measurable for q = 0.1, 'absent in the monodisperse chain'"))
@@ -295,13 +298,10 @@ def _tail_grain_numbers(runs, passage, times) -> list[Coefficient]:
 def _net_force_kN(force_kN: np.ndarray, grain: int) -> np.ndarray:
     """Net contact force on ``grain`` (kN, + = towards the tail) from the recorded (rows × N+1) forces.
 
-    Recorded compressions: pair (i, i+1) in column i, head wall column N−1,
-    tail wall column N. F_i = F_(i−1,i) − F_(i,i+1), the walls closing the ends.
+    ``contact_forces`` columns in chain order: head wall, pairs (1, 2) … (N−1, N),
+    tail wall; grain i sits between columns i and i+1, so F_i = F_(i−1,i) − F_(i,i+1).
     """
-    grains = force_kN.shape[1] - 1
-    behind = force_kN[:, grains - 1] if grain == 0 else force_kN[:, grain - 1]
-    ahead = force_kN[:, grains] if grain == grains - 1 else force_kN[:, grain]
-    return behind - ahead
+    return force_kN[:, grain] - force_kN[:, grain + 1]
 
 
 def head_tail_forces(ctx) -> FigureResult:
@@ -317,17 +317,18 @@ def head_tail_forces(ctx) -> FigureResult:
     table, coefficients = {"t_us": t_grid}, []
     for k, q in enumerate(tapers):
         r = _tail_chain_run(ctx, q, duration)
-        s = r.series
+        forces = r.series["contact_forces"]
         grains = r.chain.grains
-        head = on_grid(t_grid, s["t_us"], _net_force_kN(s["force_kN"], 0))
-        tail = on_grid(t_grid, s["t_us"], _net_force_kN(s["force_kN"], grains - 1))
+        head = on_grid(t_grid, forces.t_us, _net_force_kN(forces.values, 0))
+        tail = on_grid(t_grid, forces.t_us, _net_force_kN(forces.values, grains - 1))
         table[f"F_head_kN_q{label(q)}"], table[f"F_tail_kN_q{label(q)}"] = head, tail
-        table[f"F_tail_wall_kN_q{label(q)}"] = on_grid(t_grid, s["t_us"], s["force_kN"][:, grains])
+        table[f"F_tail_wall_kN_q{label(q)}"] = on_grid(t_grid, forces.t_us, forces.column(f"F_{grains}_tailwall_kN"))
         ax[k, 0].plot(t_grid, head, lw=0.6)
         ax[k, 1].plot(t_grid, tail, lw=0.6)
         ax[k, 0].set(ylabel="F (kN)", title=f"head grain 1, q = {label(q)}")
         ax[k, 1].set(title=f"tail grain 15, q = {label(q)}")
-        first = "not reached" if r.F_out_kN is None else f"{r.F_out_kN:.4g} at {r.t_F_out_us:.2f}"
+        o = r.observables
+        first = "not reached" if o.F_out_kN is None else f"{o.F_out_kN:.4g} at {o.t_F_out_us:.2f}"
         coefficients.append(Coefficient(f"q = {label(q)}: first peak of the tail-wall force F_out (kN) at t (µs)",
                                         first, None))
     ax[-1, 0].set(xlabel="t (µs)")
@@ -351,9 +352,9 @@ def energy_partition(ctx) -> FigureResult:
     table = {"t_us": t_grid}
     coefficients = []
     for (n, q), r in runs.items():
-        s = r.series
-        ke, pe = partition(s["system_ke_J"], s["system_pe_J"], r.KE_in_J)
-        ke_g, pe_g = on_grid(t_grid, s["t_us"], ke), on_grid(t_grid, s["t_us"], pe)
+        s = r.series["energy"]
+        ke, pe = partition(s.column("KE_J"), s.column("PE_J"), r.observables.KE_in_J)
+        ke_g, pe_g = on_grid(t_grid, s.t_us, ke), on_grid(t_grid, s.t_us, pe)
         a = ax[GRID_Q.index(q), GRID_N.index(n)]
         a.plot(t_grid, ke_g, lw=0.7, label="KE")
         a.plot(t_grid, pe_g, lw=0.7, label="PE")
@@ -361,7 +362,8 @@ def energy_partition(ctx) -> FigureResult:
         table[f"ke_N{n}_q{label(q)}"], table[f"pe_N{n}_q{label(q)}"] = ke_g, pe_g
     ax[0, 0].legend(fontsize="small")
     r = runs[(20, 0.0)]
-    mean_ke = float(time_average(r.series["system_ke_J"], r.series["t_us"], start_us=50.0, stop_us=200.0) / r.KE_in_J)
+    s = r.series["energy"]
+    mean_ke = float(time_average(s.column("KE_J"), s.t_us, start_us=50.0, stop_us=200.0) / r.observables.KE_in_J)
     coefficients.append(Coefficient("⟨KE⟩/E, N = 20, q = 0, 50–200 µs", mean_ke, "0.55–0.57", "seed: 55–57 % kinetic"))
     return FigureResult(fig, {"": table}, coefficients)
 
@@ -369,7 +371,7 @@ def energy_partition(ctx) -> FigureResult:
 def three_grain_energies(ctx) -> FigureResult:
     """Fig. 2.12: KE of each grain of N = 3, q = 0.05 over time; recurrence time."""
     r = record(base_scene(**keys(grains=3, taper=0.05)), duration_us=400.0, interval_us=0.1, series=("kinetic_energy",))
-    t, ke = r.series["t_us"], r.series["ke_J"] / r.KE_in_J
+    t, ke = r.series["kinetic_energy"].t_us, r.series["kinetic_energy"].values / r.observables.KE_in_J
     fig, ax = new_figure(1, 1, width=7.0)
     for i in range(3):
         ax[0, 0].plot(t, ke[:, i], lw=0.8, label=f"E_{i + 1}")
@@ -394,17 +396,22 @@ def energy_per_grain(ctx) -> FigureResult:
     table = {"grain": np.arange(1, 16)}
     for k, q in enumerate(GRID_Q):
         r = record(base_scene(**keys(grains=15, taper=q)), duration_us=60.0, interval_us=0.05, series=("kinetic_energy",))
-        ke = snapshot(r.series["ke_J"], r.series["t_us"], 52.0) / r.KE_in_J
+        s = r.series["kinetic_energy"]
+        ke = snapshot(s.values, s.t_us, 52.0) / r.observables.KE_in_J
         ax[0, k].bar(table["grain"], ke)
         ax[0, k].set(title=f"q = {label(q)}", xlabel="grain (1 = head)", ylabel="KE_i/KE_in")
         table[f"ke_over_ke_in_q{label(q)}"] = ke
     return FigureResult(fig, {"": table})
 
 
-def _arrival_speed(result) -> float:
-    """Pulse speed (mm/µs) from the first KE maxima of grains 5 … N−1 against their positions."""
-    ke, t, z0 = result.series["ke_J"], result.series["t_us"], result.chain.centres_mm
-    t_tail = result.t_peak_us if result.t_peak_us is not None else t[-1]
+def _arrival_speed(result, t_tail_us: float | None) -> float:
+    """Pulse speed (mm/µs) from the first KE maxima of grains 5 … N−1 against their positions.
+
+    Maxima are taken up to ``t_tail_us``, the tail grain's first KE peak (the run's end if None).
+    """
+    s = result.series["kinetic_energy"]
+    ke, t, z0 = s.values, s.t_us, result.chain.centres_mm
+    t_tail = t_tail_us if t_tail_us is not None else t[-1]
     first = t <= t_tail
     arrivals = t[first][np.argmax(ke[first], axis=0)]
     return float(np.polyfit(arrivals[4:-1], z0[4:-1], 1)[0])
@@ -412,7 +419,7 @@ def _arrival_speed(result) -> float:
 
 def energy_landscape(ctx) -> FigureResult:
     """Fig. 2.14: KE landscape (grain × time) for N = 20 and several q, to 1000 µs."""
-    from discrete.solver import solve
+    from taperchain.solvers import solve
 
     tapers = (0.0, 0.1) if ctx.reduced else (0.0, 0.02, 0.04, 0.06, 0.08, 0.1)
     duration = 300.0 if ctx.reduced else 1000.0
@@ -423,7 +430,7 @@ def energy_landscape(ctx) -> FigureResult:
     for k, q in enumerate(tapers):
         scene = base_scene(**keys(grains=20, taper=q))
         r = record(scene, duration_us=duration, interval_us=0.1, series=("kinetic_energy",))
-        ke = on_grid(t_grid, r.series["t_us"], r.series["ke_J"]) / r.KE_in_J
+        ke = on_grid(t_grid, r.series["kinetic_energy"].t_us, r.series["kinetic_energy"].values) / r.observables.KE_in_J
         ax[k, 0].imshow(ke.T, aspect="auto", origin="lower", extent=(0, duration, 0.5, 20.5),
                         vmax=0.2 * float(ke.max()), cmap="magma")   # magnified ×5 to show back-scattering
         ax[k, 0].set(ylabel="grain", title=f"q = {label(q)}")
@@ -432,9 +439,9 @@ def energy_landscape(ctx) -> FigureResult:
         rows["q"].append(np.full(t_grid.size * 20, q))
         rows["ke_over_ke_in"].append(ke.ravel())
         if q == 0.0:
-            first = record(scene, duration_us=solve(scene).t_peak_us + 1.0, interval_us=0.01, series=("kinetic_energy",))
-            first.t_peak_us = solve(scene).t_peak_us
-            coefficients.append(Coefficient("pulse speed, N = 20, q = 0 (mm/µs)", _arrival_speed(first), 1.0,
+            t_peak = solve(scene).observables.t_peak_us
+            first = record(scene, duration_us=t_peak + 1.0, interval_us=0.01, series=("kinetic_energy",))
+            coefficients.append(Coefficient("pulse speed, N = 20, q = 0 (mm/µs)", _arrival_speed(first, t_peak), 1.0,
                                             "seed: 'approximately 1 mm/µs'"))
     ax[-1, 0].set(xlabel="t (µs)")
     return FigureResult(fig, {"": {k: np.concatenate(v) for k, v in rows.items()}}, coefficients)
@@ -445,12 +452,13 @@ def energy_landscape(ctx) -> FigureResult:
 def _velocity_distribution(ctx, grains: int) -> FigureResult:
     duration = 1000.0 if ctx.reduced else 10000.0
     r = record(base_scene(**keys(grains=grains, taper=0.0)), duration_us=duration, interval_us=0.2, series=("velocities",))
-    v = r.series["v_m_s"][r.series["t_us"] > 0.1 * duration]   # drop the first tenth: the transient
+    s = r.series["velocities"]
+    v = s.values[s.t_us > 0.1 * duration]   # drop the first tenth: the transient
     cols = 4 if grains > 4 else grains
     rows = -(-grains // cols)
     fig, ax = new_figure(rows, cols, width=2.6, height=2.0)
     table, coefficients = {}, []
-    expected = np.sqrt(2.0 * virial_per_grain(2.5, grains) * r.KE_in_J / r.chain.masses_mg) * 1000.0
+    expected = np.sqrt(2.0 * virial_per_grain(2.5, grains) * r.observables.KE_in_J / r.chain.masses_mg) * 1000.0
     for i in range(grains):
         centres, counts = velocity_histogram(v[:, i], bins=50, limit_m_s=10.0)
         amplitude, mean, sigma = fit_gaussian(centres, counts)
@@ -492,7 +500,8 @@ def _virial_runs(ctx):
         for j, g in enumerate(grains):
             r = record(base_scene(**keys(grains=g, taper=0.0, exponent=n)), duration_us=duration, interval_us=0.5,
                        series=("energy",))
-            mean[i, j] = time_average(r.series["system_ke_J"], r.series["t_us"]) / r.KE_in_J
+            s = r.series["energy"]
+            mean[i, j] = time_average(s.column("KE_J"), s.t_us) / r.observables.KE_in_J
     return np.array(grains), np.array(exponents), mean
 
 
@@ -532,7 +541,8 @@ def _grain_partition(ctx, stop_us: float) -> FigureResult:
     table = {"grain": np.arange(1, max(GRID_N) + 1)}
     spread = []
     for (n, q), r in runs.items():
-        avg = grain_average_upto(r.series["ke_J"], r.series["t_us"], stop_us, r.KE_in_J)
+        s = r.series["kinetic_energy"]
+        avg = grain_average_upto(s.values, s.t_us, stop_us, r.observables.KE_in_J)
         a = ax[GRID_Q.index(q), GRID_N.index(n)]
         a.bar(np.arange(1, n + 1), avg)
         a.axhline(virial_per_grain(2.5, n), color="r")
@@ -541,8 +551,10 @@ def _grain_partition(ctx, stop_us: float) -> FigureResult:
         padded[:n] = avg
         table[f"mean_ke_N{n}_q{label(q)}"] = padded
         spread.append(float(np.max(np.abs(avg / virial_per_grain(2.5, n) - 1.0))))
-    worst_q0_n20 = float(np.max(np.abs(grain_average_upto(runs[(20, 0.0)].series["ke_J"], runs[(20, 0.0)].series["t_us"],
-                                                          stop_us, 1.0) / runs[(20, 0.0)].KE_in_J / virial_per_grain(2.5, 20) - 1.0)))
+    r20 = runs[(20, 0.0)]
+    s20 = r20.series["kinetic_energy"]
+    worst_q0_n20 = float(np.max(np.abs(grain_average_upto(s20.values, s20.t_us, stop_us, 1.0)
+                                       / r20.observables.KE_in_J / virial_per_grain(2.5, 20) - 1.0)))
     return FigureResult(fig, {"": table}, [
         Coefficient(f"max relative deviation from eq. 2.12, N = 20, q = 0, to {stop_us:g} µs", worst_q0_n20, None),
         Coefficient(f"max relative deviation from eq. 2.12 over the grid, to {stop_us:g} µs", max(spread), None,
@@ -579,10 +591,11 @@ def _fluctuation_runs(ctx):
         for j, g in enumerate(grains):
             r = record(base_scene(**keys(grains=g, taper=0.0, exponent=n)), duration_us=duration, interval_us=0.2,
                        series=("energy",))
-            ke = r.series["system_ke_J"] / r.KE_in_J
+            s = r.series["energy"]
+            ke = s.column("KE_J") / r.observables.KE_in_J
             mean_f[i, j] = mean_fluctuation(ke)
             if g == grains[-1]:
-                traces[n] = (r.series["t_us"], fluctuation(ke))
+                traces[n] = (s.t_us, fluctuation(ke))
     return np.array(grains), np.array(exponents), mean_f, traces
 
 
@@ -692,10 +705,11 @@ def max_speed_relaxation(ctx) -> FigureResult:
     table, coefficients = {}, []
     for k, g in enumerate(chains):
         r = record(base_scene(**keys(grains=g, taper=0.0)), duration_us=duration, interval_us=0.2, series=("velocities",))
-        vmax = max_speed(r.series["v_m_s"])
+        s = r.series["velocities"]
+        vmax = max_speed(s.values)
         block = 50  # 10 µs of 0.2 µs samples
         m = vmax.size // block
-        t_b = r.series["t_us"][: m * block].reshape(m, block).mean(axis=1)
+        t_b = s.t_us[: m * block].reshape(m, block).mean(axis=1)
         v_b = vmax[: m * block].reshape(m, block).max(axis=1)
         table["t_us"] = t_b
         table[f"vmax_m_s_N{g}"] = v_b

@@ -86,15 +86,15 @@ def _snapshot(ctx, at_us: float) -> FigureResult:
     fig, ax = new_figure(len(SNAPSHOT_Q), len(SNAPSHOT_F), width=3.2, height=2.4, sharey=True)
     table = {"grain": np.arange(1, 16)}
     for (q, f), r in runs.items():
-        s = r.series
-        ke = snapshot(s["ke_J"], s["t_us"], at_us) / r.KE_in_J
+        grains_ke, energy = r.series["kinetic_energy"], r.series["energy"]
+        ke = snapshot(grains_ke.values, grains_ke.t_us, at_us) / r.observables.KE_in_J
         a = ax[SNAPSHOT_Q.index(q), SNAPSHOT_F.index(f)]
         a.bar(table["grain"], ke, color=["C0" if i % 2 == 0 else "C1" for i in range(15)])
         a.set(title=f"q_d = {label(q)}, f = {f:g}", xlabel="grain (1 = head)")
         inset = a.inset_axes((0.55, 0.55, 0.42, 0.4))
-        system = s["system_ke_J"] / r.KE_in_J
-        inset.plot(s["t_us"], system, lw=0.6)
-        inset.plot([at_us], [np.interp(at_us, s["t_us"], system)], "ko", ms=3)
+        system = energy.column("KE_J") / r.observables.KE_in_J
+        inset.plot(energy.t_us, system, lw=0.6)
+        inset.plot([at_us], [np.interp(at_us, energy.t_us, system)], "ko", ms=3)
         inset.tick_params(labelsize=5)
         table[f"ke_over_ke_in_q{label(q)}_f{f:g}"] = ke
     for row in ax:

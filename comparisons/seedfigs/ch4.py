@@ -26,7 +26,8 @@ def boundary_mismatch(ctx) -> FigureResult:
     for name, wall in (("walls", "elastic"), ("free ends", "none")):
         scene = base_scene(**keys(head_wall=wall, tail_wall=wall, **FIG_4_4))
         runs[name] = record(scene, duration_us=duration, interval_us=0.1, series=("head_velocity",))
-    (t_w, v_w), (t_f, v_f) = ((r.series["t_us"], r.series["head_v_m_s"]) for r in runs.values())
+    (t_w, v_w), (t_f, v_f) = ((r.series["head_velocity"].t_us, r.series["head_velocity"].column("v_m_s"))
+                              for r in runs.values())
     eps = rms_difference(t_w, v_w, t_f, v_f, window_us=WINDOW_US, v0_m_s=10.0)
     diverge = float(t_w[np.argmax(np.abs(v_w - np.interp(t_w, t_f, v_f)) > 0.01)])
     fig, axes = new_figure(width=6.5, height=3.2)

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from taperchain.scene import load_scene
+from taperchain.model.run import Run
+from taperchain.model.scene import load_scene
 
 
 @dataclass
@@ -64,13 +65,18 @@ def keys(**values) -> dict:
 
 
 def record(scene, *, duration_us: float, interval_us: float,
-           series=("energy", "velocities", "kinetic_energy")):
-    """:func:`discrete.solver.solve` with recording for a fixed duration."""
-    from discrete.solver import solve
+           series=("energy", "velocities", "kinetic_energy")) -> Run:
+    """:func:`taperchain.solvers.solve` of ``scene`` for a fixed duration, recording ``series``.
+
+    The returned :class:`~taperchain.model.run.Run` has ``run.series[name]``
+    (``head_velocity`` always among them) sampled every ``interval_us``
+    rounded to a whole number of time steps.
+    """
+    from taperchain.solvers import solve
 
     scene = scene.replace(**{"outputs.series": list(series), "run.duration_us": float(duration_us),
                              "outputs.interval_us": float(interval_us)})
-    return solve(scene, recording=True)
+    return solve(scene, series=tuple(series))
 
 
 def on_grid(t_grid: np.ndarray, t_us: np.ndarray, values: np.ndarray) -> np.ndarray:
