@@ -1,4 +1,4 @@
-"""The seed's figures, one module per chapter (ch1, ch2, ch3, appendix D in ch3).
+"""The seed's figures: ch1, ch3 (with appendix D) and ch4 one module each; ch2 a package with one module per topic.
 
 Each figure function takes a :class:`~comparisons.seedfigs.common.Context`
 and returns a :class:`~comparisons.seedfigs.common.FigureResult`; the

@@ -96,5 +96,20 @@ def new_figure(rows: int = 1, cols: int = 1, *, width: float = 4.0, height: floa
     return fig, axes
 
 
+def pcolor(ax, x, y, z, *, xlabel, ylabel, title, cmap="viridis", **kw):
+    """A ``pcolormesh`` of z (len(y) × len(x)) on ``ax`` with its colour bar and labels."""
+    mesh = ax.pcolormesh(x, y, z, shading="nearest", cmap=cmap, **kw)
+    ax.figure.colorbar(mesh, ax=ax)
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+
+
+def long_table(names, axes, values: dict) -> dict:
+    """A grid as a long table: one column per axis (``names``), one per quantity in ``values``."""
+    grids = np.meshgrid(*axes, indexing="ij")
+    table = {n: g.ravel() for n, g in zip(names, grids)}
+    table.update({k: np.asarray(v).ravel() for k, v in values.items()})
+    return table
+
+
 def label(q: float) -> str:
     return f"{q:.2f}".rstrip("0").rstrip(".") if q else "0"

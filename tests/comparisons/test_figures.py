@@ -55,7 +55,7 @@ def test_single_figures(tmp_path, figure_id):
 
 def test_tail_grains_match_the_seed_text():
     """Fig. 2.6: the radii of its caption and the times its text states (SiC, N = 15, ω = 0.05)."""
-    from comparisons.seedfigs.ch2 import tail_grains
+    from comparisons.seedfigs.ch2.tail_grains import tail_grains
     from comparisons.seedfigs.common import Context
 
     result = tail_grains(Context(reduced=True))
