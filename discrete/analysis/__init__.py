@@ -3,7 +3,7 @@
 Pure numpy/scipy functions of arrays (no plotting, no solver calls except in
 :mod:`.surfaces`). One concept per module:
 
-- :mod:`.energy` — energy partition KE/PE(t), virial expectations (eq. 2.11,
+- :mod:`.energy` — energy partition KE/PE(t), the transit window, virial expectations (eq. 2.11,
   2.12), time and per-grain averages, KE snapshots, |v|max(t);
 - :mod:`.distributions` — velocity histograms and Gaussian fits, the
   relaxation fit of eq. 2.15;
@@ -12,9 +12,10 @@ Pure numpy/scipy functions of arrays (no plotting, no solver calls except in
 - :mod:`.oscillator` — the single-particle half period (eq. 1.9–1.11) and
   power-law fits;
 - :mod:`.weibull` — the E_K(ω, q) model of eq. 2.16/2.17 and its fit;
-- :mod:`.surfaces` — E_K and F_out over a grid of scene keys (loops of solve).
+- :mod:`.forces` — net forces on single grains and the seed's F_N (§2.3.2, App. E);
+- :mod:`.surfaces` — E_K, F_out and the force ratios over a grid of scene keys.
 
-Units: as recorded by :func:`discrete.solver.solve` (t_us, v_m_s, ke_J, J).
+Units: as :func:`discrete.solver.solve` records them in its Series (µs, m/s, J, kN).
 """
 from .distributions import fit_gaussian, fit_relaxation, gaussian, relaxation_model, velocity_histogram
 from .energy import (energy_partition, grain_average_upto, max_speed, snapshot, time_average,

@@ -8,7 +8,8 @@ virial theorem ½·n·⟨PE⟩ = ⟨KE⟩; with ⟨KE⟩ + ⟨PE⟩ = E,
 and, if it is shared equally among N grains, (n/(n + 2))/N per grain (eq. 2.12).
 
 Arrays: ``t_us`` (rows,), system energies (rows,), per-grain ``ke_J`` and
-``v_m_s`` (rows × N) as :func:`discrete.solver.solve` records them.
+``v_m_s`` (rows × N): the ``values`` of the ``energy``, ``kinetic_energy`` and
+``velocities`` series of a :class:`taperchain.model.run.Run`.
 """
 from __future__ import annotations
 
@@ -58,3 +59,37 @@ def snapshot(values: np.ndarray, t_us: np.ndarray, at_us: float) -> np.ndarray:
 def max_speed(v_m_s: np.ndarray) -> np.ndarray:
     """(rows,) |v|max over the grains at every sample (Fig. 2.25)."""
     return np.max(np.abs(v_m_s), axis=1)
+
+
+#: Width of a Hertz solitary wave in grains (Nesterenko: ≈ 5 diameters; seed §2.3.1: "closer to 5 or 7").
+SOLITARY_WAVE_GRAINS = 5
+#: The pulse has reached the tail wall once the wall's force exceeds this fraction of its first peak.
+ARRIVAL_FRACTION = 0.01
+
+
+def transit_window_us(t_us: np.ndarray, ke_J: np.ndarray, tail_wall_kN: np.ndarray, first_wall_peak_kN: float,
+                      *, formed_after: int = SOLITARY_WAVE_GRAINS,
+                      arrival_fraction: float = ARRIVAL_FRACTION) -> tuple[float, float]:
+    """(start, stop) µs of the pulse's transit of a chain, between the walls (seed §2.3.3, Fig. 2.11).
+
+    start: the first kinetic-energy peak of grain ``formed_after`` + 1 — the
+    pulse has travelled one solitary-wave width from the head, so the wave has
+    formed and the head's residual motion is behind it; stop: the tail-wall
+    force first exceeds ``arrival_fraction`` of its first peak — the pulse
+    reaches the tail and the wall starts to store its energy as potential energy.
+    In between, the system's KE/E is that of a travelling wave (the seed's
+    "55–57 % kinetic"), untouched by either wall. ``ke_J`` (rows × N),
+    ``tail_wall_kN`` (rows,) on ``t_us``; NaNs where the chain is too short or
+    the pulse does not arrive in the record.
+    """
+    from .forces import first_maximum
+
+    t = np.asarray(t_us, float)
+    ke = np.asarray(ke_J, float)
+    if ke.shape[1] <= formed_after + 1:
+        return float("nan"), float("nan")
+    j = first_maximum(ke[:, formed_after])
+    start = float(t[j]) if j is not None else float("nan")
+    arrived = np.flatnonzero(np.asarray(tail_wall_kN, float) > arrival_fraction * first_wall_peak_kN)
+    stop = float(t[arrived[0]]) if arrived.size else float("nan")
+    return start, stop
