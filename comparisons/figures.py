@@ -6,7 +6,8 @@ Every figure id of :data:`FIGURES` (the seed's numbering) maps to a function
 in :mod:`comparisons.seedfigs`; each writes ``fig<id>.png``, ``fig<id>.pdf``
 and its data ``fig<id>.csv`` (plus ``fig<id>_<table>.csv`` where a figure has
 more than one table) into DIR, and the fitted or measured coefficients are
-printed next to the seed's (``coefficients.txt`` in DIR keeps them). Each
+printed next to the seed's, with its tolerance, source and the verdict
+(``coefficients.txt`` in DIR keeps them). Each
 figure's files appear together as soon as it is done
 (:func:`taperchain.output.staged_directory`), so a stopped run keeps the
 figures it finished; unknown ids are refused before anything runs. ``--reduced`` runs small grids
@@ -94,12 +95,8 @@ def make_figure(figure_id: str, ctx):
 
 
 def format_coefficients(figure_id: str, result) -> list[str]:
-    lines = []
-    for c in result.coefficients:
-        ours = f"{c.ours:.6g}" if isinstance(c.ours, float) else str(c.ours)
-        seed = "seed prints none" if c.seed is None else (f"seed {c.seed:.6g}" if isinstance(c.seed, float) else f"seed {c.seed}")
-        lines.append(f"Fig. {figure_id:5s} {c.name}: {ours}   ({seed}){'; ' + c.note if c.note else ''}")
-    return lines
+    """One line per coefficient: ours, the seed's value with its tolerance and source, the verdict."""
+    return [f"Fig. {figure_id:5s} {c.line()}" for c in result.coefficients]
 
 
 def main(args) -> int:

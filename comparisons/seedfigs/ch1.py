@@ -18,7 +18,11 @@ from discrete.analysis.fluctuations import exponential_plateau, fit_exponential_
 
 from taperchain.model.scene import chain_of
 
-from .common import Coefficient, FigureResult, base_scene, keys, new_figure, record
+from .common import Coefficient, FigureResult, about, base_scene, keys, new_figure, record, within
+
+#: x(n) = (n − 2)/n is exact (eq. 1.9); our fit of four speeds reproduces it to round-off, so a
+#: tolerance of 1e-4 still catches a wrong exponent or a mis-measured half period.
+X_TOLERANCE = 1e-4
 
 
 def phase_space_analytic(ctx) -> FigureResult:
@@ -40,7 +44,7 @@ def phase_space_analytic(ctx) -> FigureResult:
 def single_grain(ctx) -> FigureResult:
     """Fig. 1.3: one grain between elastic walls at 10 m/s, n = 2 and 2.5."""
     fig, ax = new_figure(1, 3)
-    tables, coefficients = {}, []
+    tables, coefficients, periods = {}, [], {}
     for n in (2.0, 2.5):
         scene = base_scene(**keys(grains=1, exponent=n))
         chain_probe = chain_of(scene)
@@ -57,9 +61,11 @@ def single_grain(ctx) -> FigureResult:
         ax[0, 1].plot(u, v, label=f"n = {n:g}")
         ax[0, 2].plot(u, force, label=f"n = {n:g}")
         tables[f"n{n:g}"] = {"t_us": t, "u_mm": u, "v_m_s": v, "ke_over_ke_in": ke, "F_kN": force}
-        measured = half_periods_us(t, u)
-        coefficients.append(Coefficient(f"T (n = {n:g}, 10 m/s) µs", float(2.0 * measured.mean()), None,
-                                        f"exact eq. 1.9: {2.0 * half:.4g} µs; seed: n = 2.5 period longer"))
+        periods[n] = float(2.0 * half_periods_us(t, u).mean())
+        coefficients.append(Coefficient(f"T (n = {n:g}, 10 m/s) µs", periods[n], None,
+                                        f"exact eq. 1.9: {2.0 * half:.4g} µs"))
+    coefficients.append(Coefficient("T(n = 2.5)/T(n = 2), 10 m/s", periods[2.5] / periods[2.0],
+                                    within(1.0, np.inf, "§1.4.1, Fig. 1.3(a)", "'in the anharmonic case the period is longer'")))
     ax[0, 0].set(xlabel="t (µs)", ylabel="KE/KE_in", title="(a)")
     ax[0, 1].set(xlabel="u (mm)", ylabel="v (m/s)", title="(b)")
     ax[0, 2].set(xlabel="u (mm)", ylabel="F (kN)", title="(c)")
@@ -102,7 +108,8 @@ def half_period_vs_speed(ctx) -> FigureResult:
         line = ax[0, 0].loglog(d[:, 1], d[:, 2], "o", label=f"n = {n:g}")[0]
         v = np.geomspace(d[:, 1].min(), d[:, 1].max(), 50)
         ax[0, 0].loglog(v, amplitude * v**-x, "--", color=line.get_color())
-        coefficients.append(Coefficient(f"x(n = {n:g})", x, (n - 2.0) / n, "seed: x = (n − 2)/n"))
+        coefficients.append(Coefficient(f"x(n = {n:g})", x, about((n - 2.0) / n, X_TOLERANCE, "eq. 1.10, 1.11",
+                                                                  "x = (n − 2)/n")))
     ax[0, 0].set(xlabel="v_i (mm/µs)", ylabel="T/2 (µs)", title="half period, one grain between walls")
     ax[0, 0].legend(fontsize="small")
     table = {"n": data[:, 0], "v_mm_us": data[:, 1], "half_period_us": data[:, 2], "half_period_exact_us": data[:, 3]}
@@ -129,7 +136,8 @@ def half_period_coefficients(ctx) -> FigureResult:
     coefficients = [Coefficient("α (A(n), v in mm/µs, T in µs)", alpha, None, "seed prints it only in its Fig. 1.5"),
                     Coefficient("β", beta, None, "seed prints it only in its Fig. 1.5"),
                     Coefficient("γ", gamma, None, "seed prints it only in its Fig. 1.5"),
-                    Coefficient("max |x(n) − (n − 2)/n|", worst, 0.0, "seed: x = (n − 2)/n")]
+                    Coefficient("max |x(n) − (n − 2)/n|", worst, within(0.0, X_TOLERANCE, "eq. 1.11", "x = (n − 2)/n",
+                                                                       value=0.0))]
     table = {"n": exponents, "A": fits[:, 0], "x": fits[:, 1], "x_theory": (exponents - 2.0) / exponents}
     return FigureResult(fig, {"": table}, coefficients)
 

@@ -13,7 +13,7 @@ import numpy as np
 from discrete.analysis import snapshot
 from discrete.analysis.surfaces import surface
 
-from .common import Coefficient, FigureResult, base_scene, keys, label, new_figure, record
+from .common import Coefficient, FigureResult, about, base_scene, keys, label, new_figure, record
 
 SNAPSHOT_Q = (0.0, 0.05, 0.1)
 SNAPSHOT_F = (1.0, 0.7, 0.3)
@@ -56,17 +56,20 @@ def hard_sphere_decorated(ctx) -> FigureResult:
 
 
 def decorated_surfaces(ctx) -> FigureResult:
-    """Fig. 3.3: numerical E_K of the DTC over N × q_d for several f."""
+    """Fig. 3.3: numerical E_K of the DTC over N × q_d for several f (the CSV adds F_N and F_N_wall, as Fig. 2.9)."""
     grains, tapers, interstitials = _decorated_axes(ctx)
     base = base_scene(**keys(kind="decorated", grains=5))
-    data = surface(base, {"chain.interstitial": interstitials, "chain.grains": grains, "chain.taper": tapers})
+    data = surface(base, {"chain.interstitial": interstitials, "chain.grains": grains, "chain.taper": tapers},
+                   net_forces=True)
     fig, ax = new_figure(1, len(interstitials), width=3.3, height=3.0)
     _panels(ax, interstitials, tapers, grains, data["E_K"], "numerical")
     point = surface(base, {"chain.interstitial": [0.3], "chain.grains": [5], "chain.taper": [0.1]})["E_K"].item()
     hs = _hard_sphere(grains, tapers, interstitials)
     return FigureResult(fig, {"": _long(interstitials, grains, tapers, {"E_K": data["E_K"], "F_N": data["F_N"],
+                                                                       "F_N_wall": data["F_N_wall"],
                                                                        "E_K_hard_sphere": hs})},
-                        [Coefficient("E_K(f=0.3, N=5, q_d=0.1)", point, 0.10, "seed: 'about 10 %'"),
+                        [Coefficient("E_K(f=0.3, N=5, q_d=0.1)", point,
+                                     about(0.10, 0.01, "§3.3.1", "'about 10 %', read as 9–11 %")),
                          Coefficient("share of grid points with f ≤ 0.7 where numerical E_K > hard sphere",
                                      float(np.mean((data["E_K"] > hs)[np.array(interstitials) <= 0.7])), None,
                                      "seed: hard spheres greatly over-predict the mitigation of the DTC")])

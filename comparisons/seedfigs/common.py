@@ -8,6 +8,7 @@ in joules (2.4–2.7: SiC, KE_in = 0.0838 J as in the seed).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,14 +31,86 @@ class Context:
         return self.cache[key]
 
 
+@dataclass(frozen=True)
+class Seed:
+    """What the seed says a number is: the interval [low, high] that agrees with it, and where it says so.
+
+    value : the number the seed prints (None where it gives only a range or a bound);
+    source : section, figure or equation ("§2.3.3", "Fig. 2.6 caption", "eq. 2.17");
+    says : the seed's words, or how its number was read into the interval.
+    """
+
+    low: float
+    high: float
+    source: str
+    says: str = ""
+    value: float | None = None
+
+    def holds(self, x: float) -> bool:
+        return bool(self.low <= x <= self.high)
+
+    def describe(self) -> str:
+        if self.value is not None and self.low < self.value < self.high and \
+                math.isclose(self.value - self.low, self.high - self.value, rel_tol=1e-6):
+            text = f"{self.value:.6g} ± {self.high - self.value:.3g}"
+        elif self.value is not None and self.low == self.high:
+            text = f"{self.value:.6g}"
+        elif self.value is not None:
+            text = f"{self.value:.6g}, accepted {_bound(self.low)} … {_bound(self.high)}"
+        else:
+            text = f"{_bound(self.low)} … {_bound(self.high)}"
+        return f"{text} ({self.source}" + (f": {self.says})" if self.says else ")")
+
+
+def _bound(x: float) -> str:
+    return "−∞" if x == -math.inf else ("∞" if x == math.inf else f"{x:.6g}")
+
+
+def about(value: float, tolerance: float, source: str, says: str = "") -> Seed:
+    """The seed's ``value`` ± ``tolerance`` (absolute; say in ``says`` how it was chosen)."""
+    return Seed(value - tolerance, value + tolerance, source, says, value)
+
+
+def within(low: float, high: float, source: str, says: str = "", value: float | None = None) -> Seed:
+    """A range (or, with ±inf, a bound) the seed states."""
+    return Seed(low, high, source, says, value)
+
+
 @dataclass
 class Coefficient:
-    """One fitted or measured number, next to the seed's (None: the seed prints none)."""
+    """One fitted or measured number of ours, next to what the seed says of it (None: nothing).
+
+    ``mismatch`` documents why ours genuinely differs from the seed where it
+    does (the figure's tests then check our number against a reference of its
+    own); a difference without it is a failure (tests/comparisons).
+    """
 
     name: str
-    ours: float | str
-    seed: float | str | None = None
+    ours: float
+    seed: Seed | None = None
     note: str = ""
+    mismatch: str = ""
+
+    def __post_init__(self):
+        self.ours = float(self.ours)
+
+    @property
+    def verdict(self) -> str:
+        """"agrees", "differs", "not computed" (ours is NaN) or "no seed value"."""
+        if self.seed is None:
+            return "no seed value"
+        if not math.isfinite(self.ours):
+            return "not computed"
+        return "agrees" if self.seed.holds(self.ours) else "differs"
+
+    def line(self) -> str:
+        """``name: ours 0.406886 | seed 0.4 ± 0.025 (§2.3.2: …) → agrees``."""
+        text = f"{self.name}: ours {self.ours:.6g}"
+        if self.seed is not None:
+            text += f" | seed {self.seed.describe()} → {self.verdict}"
+            if self.verdict == "differs":
+                text += f" (documented: {self.mismatch})" if self.mismatch else " (UNDOCUMENTED)"
+        return text + (f"; {self.note}" if self.note else "")
 
 
 @dataclass
@@ -47,6 +120,10 @@ class FigureResult:
     figure: object
     tables: dict[str, dict[str, np.ndarray]]
     coefficients: list[Coefficient] = field(default_factory=list)
+
+
+#: KE_in of the seed's SiC chains (r = 5 mm, 10 m/s), printed to three figures.
+SEED_KE_IN_SIC = about(0.0838, 5e-5, "Fig. 2.4 caption", "'initial kinetic energy as 0.0838 J'")
 
 
 def base_scene(**values):

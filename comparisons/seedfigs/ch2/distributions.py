@@ -71,10 +71,10 @@ def max_speed_relaxation(ctx) -> FigureResult:
         try:
             params = fit_relaxation(t_b, v_b)
             ax[k, 0].plot(t_b, relaxation_model(t_b, *params), "r-")
-            coefficients.append(Coefficient(f"N = {g}: A, B (m/s), σ (µs)", ", ".join(f"{p:.4g}" for p in params), None,
-                                            "seed: fits poor (large scatter)"))
+            coefficients += [Coefficient(f"N = {g}: eq. 2.15 {name}", p, None, "seed: fits poor (large scatter)")
+                             for name, p in zip(("A (m/s)", "B (m/s)", "σ (µs)"), params)]
         except RuntimeError:
-            coefficients.append(Coefficient(f"N = {g}: eq. 2.15 fit", "failed", None, "seed: fits poor (large scatter)"))
+            coefficients.append(Coefficient(f"N = {g}: eq. 2.15 fit", np.nan, None, "failed; seed: fits poor (large scatter)"))
         ax[k, 0].set(ylabel="|v|max (m/s)", title=f"N = {g}")
     ax[-1, 0].set(xlabel="t (µs)")
     return FigureResult(fig, {"": table}, coefficients)

@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..common import Coefficient, FigureResult, base_scene, keys, label, new_figure, on_grid, record
+from discrete.analysis.forces import net_forces_kN, seed_force_ratio
+
+from ..common import (SEED_KE_IN_SIC, Coefficient, FigureResult, about, base_scene, keys, label, new_figure, on_grid,
+                      record, within)
 
 
 
@@ -19,6 +22,7 @@ TAIL_CHAIN = {"grains": 15, "restitution": 0.05, "material": "SiC"}
 TAIL_SERIES = ("positions", "velocities", "kinetic_energy", "contact_forces", "energy")
 ONSET_M_S = 0.1        # a grain "responds" once |v| exceeds 1 % of the 10 m/s impact
 SEED_RADII_MM = (1.74, 1.57, 1.41, 1.27, 1.14)   # grains 11–15, q = 0.1 (Fig. 2.6 caption)
+MEASURABLE = 0.01      # a grain's KE is "measurable" above 1 % of KE_in
 
 
 def _tail_chain_run(ctx, q: float, duration_us: float):
@@ -89,23 +93,34 @@ def tail_grains(ctx) -> FigureResult:
     return FigureResult(fig, {"": table, "times": times}, _tail_grain_numbers(runs, passage, times))
 
 
+#: Times the seed's text reads off its Fig. 2.6 plots agree to ±1 µs, or ±0.5 µs where it gives a half µs.
+PLOT_US, HALF_US = 1.0, 0.5
+TEXT = "§2.3.1"
+
+
 def _tail_grain_numbers(runs, passage, times) -> list[Coefficient]:
     """Fig. 2.6: the radii and the times the seed's text states, ours beside them."""
     mono, taper = runs[0.0], runs[0.1]
-    c = [Coefficient("KE_in (J), SiC, r = 5 mm, 10 m/s", mono.observables.KE_in_J, 0.0838)]
-    c += [Coefficient(f"r_{i + 1} (mm), q = 0.1", float(taper.chain.radii_mm[i]), seed)
+    c = [Coefficient("KE_in (J), SiC, r = 5 mm, 10 m/s", mono.observables.KE_in_J, SEED_KE_IN_SIC)]
+    c += [Coefficient(f"r_{i + 1} (mm), q = 0.1", float(taper.chain.radii_mm[i]),
+                      about(seed, 0.005, "Fig. 2.6 caption", "radii printed to 0.01 mm"))
           for i, seed in zip(range(10, 15), SEED_RADII_MM)]
     p0, p1 = (lambda i: passage[(0.0, i)]), (lambda i: passage[(0.1, i)])
-    c += [Coefficient("q = 0: grains 11–15 receive and reflect the pulse (µs)",
-                      f"{p0(10)['onset']:.1f}–{p0(10)['end']:.1f}", "40–120",
-                      f"onset |v_11| > {ONSET_M_S:g} m/s; end |v_11| < {ONSET_M_S:g} m/s after the reflected pulse"),
-          Coefficient("q = 0: delay between neighbours' onsets (µs)", float(np.mean(np.diff(times["onset_us_q0"]))), 5.0,
-                      "seed: 'about 5 µs of compression before it responds'"),
-          Coefficient("q = 0: v_11 peak − onset of grain 13 (µs)", float(p0(10)["peak"] - p0(12)["onset"]), 0.0,
-                      "seed: grain 11 peaks 'just about the time particle 13 starts to respond'"),
-          Coefficient("q = 0: first KE peak of grain 13 (µs)", float(p0(12)["peak"]), 62.5),
-          Coefficient("q = 0: first KE peak of the tail grain 15 (µs)", float(p0(14)["peak"]), None),
-          Coefficient("q = 0: tail grain rebounds (v = 0) at (µs)", float(p0(14)["reverse"]), None)]
+    window = f"onset |v_11| > {ONSET_M_S:g} m/s; end |v_11| < {ONSET_M_S:g} m/s after the reflected pulse"
+    c += [Coefficient("q = 0: grains 11–15 first receive the pulse at (µs)", p0(10)["onset"],
+                      about(40.0, 5.0, TEXT, "'receive and reflect the propagating impulse between 40-120 µs', "
+                                              "round numbers (to 10 µs)"), window),
+          Coefficient("q = 0: ... and have reflected it by (µs)", p0(10)["end"],
+                      about(120.0, 5.0, TEXT, "the same sentence")),
+          Coefficient("q = 0: delay between neighbours' onsets (µs)", float(np.mean(np.diff(times["onset_us_q0"]))),
+                      about(5.0, PLOT_US, TEXT, "'about 5 µs of compression for a given grain before it noticeably "
+                                                "responds'")),
+          Coefficient("q = 0: v_11 peak − onset of grain 13 (µs)", float(p0(10)["peak"] - p0(12)["onset"]),
+                      about(0.0, PLOT_US, TEXT, "grain 11 peaks 'just about the time particle 13 starts to respond'")),
+          Coefficient("q = 0: first KE peak of grain 13 (µs)", float(p0(12)["peak"]),
+                      about(62.5, HALF_US, TEXT, "'the peak KE of particle 13 occuring at 62.5 µs'")),
+          Coefficient("q = 0: first KE peak of the tail grain 15 (µs)", float(p0(14)["peak"])),
+          Coefficient("q = 0: tail grain rebounds (v = 0) at (µs)", float(p0(14)["reverse"]))]
     energy = mono.series["energy"]
     t, kinetic, potential = energy.t_us, energy.column("KE_J"), energy.column("PE_J")
     lo, hi = p0(10)["onset"], p0(10)["end"] if np.isfinite(p0(10)["end"]) else t[-1]
@@ -113,42 +128,54 @@ def _tail_grain_numbers(runs, passage, times) -> list[Coefficient]:
     j = inside[np.argmax(potential[inside])]
     total = kinetic[j] + potential[j]
     first = min(range(10, 15), key=lambda i: p0(i)["reverse"])
-    c += [Coefficient("q = 0: system PE maximum at (µs)", float(t[j]), 77.0,
-                      "seed: 'nearly all energy is briefly stored as elastic potential energy'"),
-          Coefficient("q = 0: PE/(KE + PE) there", float(potential[j] / total), "nearly 1"),
-          Coefficient("q = 0: first of grains 11–15 to reverse", f"grain {first + 1} at {p0(first)['reverse']:.2f} µs",
-                      "grain 14", "seed: while the tail grain is still compressing the wall")]
-    c += [Coefficient("q = 0.1: grains 11–15 receive and reflect the pulse (µs)",
-                      f"{p1(10)['onset']:.1f}–{p1(10)['end']:.1f}", None, "as for q = 0; later motion is noise"),
-          Coefficient("q = 0.1: grain 11 accelerates (onset, µs)", float(p1(10)["onset"]), 25.0),
+    c += [Coefficient("q = 0: system PE maximum at (µs)", float(t[j]),
+                      about(77.0, PLOT_US, TEXT, "'at approximately 77 µs, nearly all energy is briefly stored as "
+                                                 "elastic potential energy'")),
+          Coefficient("q = 0: PE/(KE + PE) there", float(potential[j] / total),
+                      within(0.95, 1.0, TEXT, "'nearly all energy', read as ≥ 95 %")),
+          Coefficient("q = 0: first of grains 11–15 to reverse (grain number)", first + 1,
+                      about(14, 0, TEXT, "'the fourteenth grain is the first particle to reverse direction'")),
+          Coefficient("q = 0: ... and the time it reverses (µs)", p0(first)["reverse"], None,
+                      "seed: while the tail grain is still compressing the wall")]
+    c += [Coefficient("q = 0.1: grains 11–15 first receive the pulse at (µs)", p1(10)["onset"]),
+          Coefficient("q = 0.1: ... and have reflected it by (µs)", p1(10)["end"], None,
+                      "as for q = 0; later motion is noise"),
+          Coefficient("q = 0.1: grain 11 accelerates (onset, µs)", float(p1(10)["onset"]),
+                      about(25.0, PLOT_US, TEXT, "'particle 11 accelerates at about 25 µs'")),
           Coefficient("q = 0.1: grain 11 compresses grain 12 before it moves (µs)",
-                      float(p1(11)["onset"] - p1(10)["onset"]), "nearly 2", "difference of the onsets"),
-          Coefficient("q = 0.1: grain 11 slows down (its v peak, µs)", float(p1(10)["peak"]), 28.0),
-          Coefficient("q = 0.1: first KE peak of the tail grain 15 (µs)", float(p1(14)["peak"]), None),
-          Coefficient("q = 0.1: tail grain rebounds (v = 0) at (µs)", float(p1(14)["reverse"]), 32.5),
-          Coefficient("onset of grain 11, q = 0.1 / q = 0", float(p1(10)["onset"] / p0(10)["onset"]), 0.5,
-                      "seed: 'in about half the time as the monodisperse case'"),
-          Coefficient("tail rebound time, q = 0.1 / q = 0", float(p1(14)["reverse"] / p0(14)["reverse"]), 0.5,
-                      "seed: 'about half the time'")]
+                      float(p1(11)["onset"] - p1(10)["onset"]),
+                      about(2.0, PLOT_US, TEXT, "'compresses particle 12 for nearly 2 µs before it starts to move'"),
+                      "difference of the onsets"),
+          Coefficient("q = 0.1: grain 11 slows down (its v peak, µs)", float(p1(10)["peak"]),
+                      about(28.0, PLOT_US, TEXT, "'particle 11 slows down at about 28 µs'")),
+          Coefficient("q = 0.1: first KE peak of the tail grain 15 (µs)", float(p1(14)["peak"])),
+          Coefficient("q = 0.1: tail grain rebounds (v = 0) at (µs)", float(p1(14)["reverse"]),
+                      about(32.5, HALF_US, TEXT, "'the tail particle rebounds at about 32.5 µs'")),
+          Coefficient("onset of grain 11, q = 0.1 / q = 0", float(p1(10)["onset"] / p0(10)["onset"]),
+                      about(0.5, 0.1, TEXT, "'in about half the time as the monodisperse case', read as 0.4–0.6")),
+          Coefficient("tail rebound time, q = 0.1 / q = 0", float(p1(14)["reverse"] / p0(14)["reverse"]),
+                      about(0.5, 0.1, TEXT, "'about half the time', read as 0.4–0.6"))]
+    # "All particles shown have a measurable amount of energy when the tail particle rebounds ... which is
+    # absent in the monodisperse chain": grains 11–14 (the tail grain itself is at rest as it rebounds)
     for q, r in runs.items():
         s, at = r.series["kinetic_energy"], passage[(q, 14)]["reverse"]
-        ke = s.values[np.searchsorted(s.t_us, at), 10:15] / r.observables.KE_in_J
-        c.append(Coefficient(f"q = {label(q)}: KE_i/KE_in of grains 11–15 at the tail rebound",
-                             ", ".join(f"{x:.3f}" for x in ke), None,
-                             "seed: all measurable for q = 0.1, 'absent in the monodisperse chain'"))
+        ke = s.values[np.searchsorted(s.t_us, at), 10:14] / r.observables.KE_in_J
+        if q == 0.0:
+            c.append(Coefficient("q = 0: largest KE_i/KE_in of grains 11–14 at the tail rebound", float(ke.max()),
+                                 within(0.0, MEASURABLE, TEXT, f"'absent in the monodisperse chain': < {MEASURABLE:g}")))
+        else:
+            c.append(Coefficient(f"q = {label(q)}: smallest KE_i/KE_in of grains 11–14 at the tail rebound",
+                                 float(ke.min()), within(MEASURABLE, 1.0, TEXT,
+                                                         f"'all particles shown have a measurable amount of energy': "
+                                                         f"≥ {MEASURABLE:g}")))
     ratio = times["vmax_m_s_q0.1"] / times["vmax_m_s_q0"]
-    c.append(Coefficient("max v of grains 11–15, q = 0.1 / q = 0", ", ".join(f"{x:.2f}" for x in ratio), "up to 3",
-                         "seed: 'velocities are higher (up to a factor of 3 in the plots)'"))
+    c.append(Coefficient("max v of grains 11–15, q = 0.1 / q = 0: largest over the grains", float(ratio.max()),
+                         about(3.0, 0.5, "Fig. 2.6 caption", "'velocities are higher (up to a factor of 3 in the plots)'"),
+                         "per grain 11–15: " + ", ".join(f"{x:.2f}" for x in ratio),
+                         mismatch="ours grows from 3.2 (grain 11) to 4.6 (tail grain 15); the seed's 3 is read off its "
+                                  "plots, whose panels may not show the tail grain's peak; the test checks the ratio "
+                                  "exceeds 1 and grows towards the tail, as a taper that speeds the grains up must"))
     return c
-
-
-def _net_force_kN(force_kN: np.ndarray, grain: int) -> np.ndarray:
-    """Net contact force on ``grain`` (kN, + = towards the tail) from the recorded (rows × N+1) forces.
-
-    ``contact_forces`` columns in chain order: head wall, pairs (1, 2) … (N−1, N),
-    tail wall; grain i sits between columns i and i+1, so F_i = F_(i−1,i) − F_(i,i+1).
-    """
-    return force_kN[:, grain] - force_kN[:, grain + 1]
 
 
 def head_tail_forces(ctx) -> FigureResult:
@@ -156,6 +183,8 @@ def head_tail_forces(ctx) -> FigureResult:
 
     + = towards the tail; the seed plots the opposite ("negative forces imply
     acceleration towards the smaller end"). The CSV adds the tail-wall force.
+    The coefficients put the seed's F_out (the first peak of the tail grain's net
+    force into the wall, discrete/analysis/forces.py) beside the wall's.
     """
     tapers = (0.0, 0.1) if ctx.reduced else (0.0, 0.02, 0.04, 0.06, 0.08, 0.1)
     duration = 150.0 if ctx.reduced else 500.0
@@ -166,8 +195,8 @@ def head_tail_forces(ctx) -> FigureResult:
         r = _tail_chain_run(ctx, q, duration)
         forces = r.series["contact_forces"]
         grains = r.chain.grains
-        head = on_grid(t_grid, forces.t_us, _net_force_kN(forces.values, 0))
-        tail = on_grid(t_grid, forces.t_us, _net_force_kN(forces.values, grains - 1))
+        net = net_forces_kN(forces.values)
+        head, tail = on_grid(t_grid, forces.t_us, net[:, 0]), on_grid(t_grid, forces.t_us, net[:, -1])
         table[f"F_head_kN_q{label(q)}"], table[f"F_tail_kN_q{label(q)}"] = head, tail
         table[f"F_tail_wall_kN_q{label(q)}"] = on_grid(t_grid, forces.t_us, forces.column(f"F_{grains}_tailwall_kN"))
         ax[k, 0].plot(t_grid, head, lw=0.6)
@@ -175,9 +204,15 @@ def head_tail_forces(ctx) -> FigureResult:
         ax[k, 0].set(ylabel="F (kN)", title=f"head grain 1, q = {label(q)}")
         ax[k, 1].set(title=f"tail grain 15, q = {label(q)}")
         o = r.observables
-        first = "not reached" if o.F_out_kN is None else f"{o.F_out_kN:.4g} at {o.t_F_out_us:.2f}"
-        coefficients.append(Coefficient(f"q = {label(q)}: first peak of the tail-wall force F_out (kN) at t (µs)",
-                                        first, None))
+        seed_ratio = seed_force_ratio(forces.values, forces.t_us)
+        coefficients += [
+            Coefficient(f"q = {label(q)}: first peak of the tail-wall force F_out_kN", np.nan if o.F_out_kN is None
+                        else o.F_out_kN, None, "" if o.t_F_out_us is None else f"at {o.t_F_out_us:.2f} µs"),
+            Coefficient(f"q = {label(q)}: the seed's F_out, first peak of the net force on the tail grain (kN)",
+                        seed_ratio["F_tail_net_kN"], None, f"at {seed_ratio['t_F_tail_net_us']:.2f} µs "
+                        "(0.02 µs samples; §2.3.2)"),
+            Coefficient(f"q = {label(q)}: the seed's F_N = F_tail_net/F_head_net", seed_ratio["F_N"], None,
+                        f"head grain's first net-force peak {seed_ratio['F_head_net_kN']:.4g} kN; ω = 0.05")]
     ax[-1, 0].set(xlabel="t (µs)")
     ax[-1, 1].set(xlabel="t (µs)")
     return FigureResult(fig, {"": table}, coefficients)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..common import Coefficient, FigureResult, base_scene, keys, label, new_figure, on_grid, record
+from ..common import SEED_KE_IN_SIC, Coefficient, FigureResult, base_scene, keys, label, new_figure, on_grid, record
 
 
 def _tail_energy(ctx, grains: int) -> FigureResult:
@@ -27,7 +27,7 @@ def _tail_energy(ctx, grains: int) -> FigureResult:
         ax[k, 0].plot(t_grid, ke, lw=0.7)
         ax[k, 0].set(ylabel="KE (J)", title=f"q = {label(q)}")
     ax[-1, 0].set(xlabel="t (µs)")
-    return FigureResult(fig, {"": table}, [Coefficient("KE_in (J), SiC, r = 5 mm, 10 m/s", ke_in, 0.0838)])
+    return FigureResult(fig, {"": table}, [Coefficient("KE_in (J), SiC, r = 5 mm, 10 m/s", ke_in, SEED_KE_IN_SIC)])
 
 
 def tail_energy_n15(ctx) -> FigureResult:

@@ -10,8 +10,11 @@ import numpy as np
 
 from discrete.analysis import grain_average_upto, time_average, virial_kinetic_fraction, virial_per_grain
 
-from ..common import Coefficient, FigureResult, base_scene, keys, label, long_table, new_figure, record
+from ..common import Coefficient, FigureResult, about, base_scene, keys, label, long_table, new_figure, record, within
 from .partition import GRID_N, GRID_Q, grid_runs
+
+#: Time averages over ≥ 1000 µs reach n/(n + 2) to 1 % (tests/discrete/test_analysis.py), the seed's "agree".
+VIRIAL_TOLERANCE = 0.01
 
 
 def _virial_runs(ctx):
@@ -41,7 +44,9 @@ def virial_vs_grains(ctx) -> FigureResult:
     ax[0, 0].legend(fontsize="small")
     worst = float(np.max(np.abs(mean / virial_kinetic_fraction(exponents)[:, None] - 1.0)))
     return FigureResult(fig, {"": long_table(["n", "N"], [exponents, grains], {"mean_ke_over_E": mean})},
-                        [Coefficient("max |⟨KE⟩/(n/(n+2)) − 1| over n, N", worst, 0.0, "seed: independent of N")])
+                        [Coefficient("max |⟨KE⟩/(n/(n+2)) − 1| over n, N", worst,
+                                    within(0.0, VIRIAL_TOLERANCE, "§2.3.4, Fig. 2.17", "⟨KE⟩ 'is independent of N' and "
+                                           "agrees with eq. 2.11; read as within 1 %", value=0.0))])
 
 
 def virial_vs_exponent(ctx) -> FigureResult:
@@ -53,8 +58,9 @@ def virial_vs_exponent(ctx) -> FigureResult:
     ax[0, 0].plot(nn, virial_kinetic_fraction(nn), "--", label="n/(n + 2)")
     ax[0, 0].set(xlabel="n", ylabel="⟨KE⟩/E")
     ax[0, 0].legend()
-    coefficients = [Coefficient(f"⟨KE⟩/E at n = {n:g} (mean over N)", float(mean[i].mean()), virial_kinetic_fraction(n),
-                                "seed: eq. 2.11" + ("; its text: 0.55" if n == 2.5 else ""))
+    coefficients = [Coefficient(f"⟨KE⟩/E at n = {n:g} (mean over N)", float(mean[i].mean()),
+                                about(virial_kinetic_fraction(n), VIRIAL_TOLERANCE * virial_kinetic_fraction(n),
+                                      "eq. 2.11", "n/(n + 2), within 1 %" + ("; its text: 0.55" if n == 2.5 else "")))
                     for i, n in enumerate(exponents)]
     table = {"n": exponents, "mean_ke_over_E": mean.mean(axis=1), "virial": virial_kinetic_fraction(exponents)}
     return FigureResult(fig, {"": table}, coefficients)
