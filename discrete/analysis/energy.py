@@ -67,7 +67,7 @@ SOLITARY_WAVE_GRAINS = 5
 ARRIVAL_FRACTION = 0.01
 
 
-def transit_window_us(t_us: np.ndarray, ke_J: np.ndarray, tail_wall_kN: np.ndarray, first_wall_peak_kN: float,
+def transit_window_us(t_us: np.ndarray, ke_J: np.ndarray, tail_wall_kN: np.ndarray, first_wall_peak_kN: float | None,
                       *, formed_after: int = SOLITARY_WAVE_GRAINS,
                       arrival_fraction: float = ARRIVAL_FRACTION) -> tuple[float, float]:
     """(start, stop) µs of the pulse's transit of a chain, between the walls (seed §2.3.3, Fig. 2.11).
@@ -90,6 +90,8 @@ def transit_window_us(t_us: np.ndarray, ke_J: np.ndarray, tail_wall_kN: np.ndarr
         return float("nan"), float("nan")
     j = first_maximum(ke[:, formed_after])
     start = float(t[j]) if j is not None else float("nan")
+    if first_wall_peak_kN is None:     # the pulse never reached the tail wall in the run
+        return start, float("nan")
     arrived = np.flatnonzero(np.asarray(tail_wall_kN, float) > arrival_fraction * first_wall_peak_kN)
     stop = float(t[arrived[0]]) if arrived.size else float("nan")
     return start, stop

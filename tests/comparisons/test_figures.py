@@ -9,10 +9,11 @@ EXPECTED_COLUMNS = {
     "1.4": {"n", "v_mm_us", "half_period_us", "half_period_exact_us"},
     "2.6": {"t_us", "u_um_grain11_q0", "v_m_s_grain15_q0.1", "ke_J_grain13_q0"},
     "2.7": {"t_us", "F_head_kN_q0", "F_tail_kN_q0.1", "F_tail_wall_kN_q0.1"},
+    "2.9": {"omega", "N", "q", "E_K", "F_out_kN", "F_N", "F_N_wall", "F_tail_net_kN", "F_head_net_kN"},
     "2.11": {"t_us", "ke_N20_q0", "pe_N20_q0.1"},
     "2.18": {"n", "mean_ke_over_E", "virial"},
     "2.26": {"q_percent", "omega", "E_K", "E_K_fit", "E_K_seed_model"},
-    "3.3": {"f", "N", "q_d", "E_K", "E_K_hard_sphere"},
+    "3.3": {"f", "N", "q_d", "E_K", "F_N", "F_N_wall", "E_K_hard_sphere"},
 }
 
 
@@ -27,7 +28,9 @@ def test_reduced_figures_write_files(tmp_path):
             rows = list(csv.reader(fh))
         assert columns <= set(rows[0]), (figure_id, rows[0])
         assert len(rows) > 2
-    assert "Fig. 2.26" in (out / "coefficients.txt").read_text()
+    text = (out / "coefficients.txt").read_text()
+    assert "Fig. 2.26  A = E_K(N=20, q=0, ω=0): ours 0.3554" in text and "→ agrees" in text
+    assert "UNDOCUMENTED" not in text
 
 
 def test_unknown_figure_id_writes_nothing(tmp_path, capsys):
