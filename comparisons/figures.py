@@ -39,7 +39,7 @@ FIGURES: dict[str, tuple[str, str, str]] = {
     "2.6": ("ch2.tail_grains", "tail_grains", "u, v and KE of grains 11–15, N = 15, q = 0 and 0.1, ω = 0.05"),
     "2.7": ("ch2.tail_grains", "head_tail_forces", "net force on the head and tail grains, N = 15, ω = 0.05"),
     "2.8": ("ch2.surfaces", "energy_surfaces", "numerical E_K(N, q) for several ω"),
-    "2.9": ("ch2.surfaces", "force_surfaces", "numerical F_N(N, q) for several ω"),
+    "2.9": ("ch2.surfaces", "force_surfaces", "the seed's F_N(N, q) for several ω; below, the tail wall's F_out/F_in"),
     "2.10": ("ch2.surfaces", "hard_sphere_difference", "hard sphere minus numerical E_K(N, q), ω = 0"),
     "2.11": ("ch2.partition", "energy_partition", "system KE/E and PE/E(t), N × q grid"),
     "2.12": ("ch2.partition", "three_grain_energies", "KE of each grain, N = 3, q = 0.05"),

@@ -66,6 +66,8 @@ def energy_partition(ctx) -> FigureResult:
     r = runs[(20, 0.0)]
     transit = transit_partition(r)
     window = f"transit {transit['start_us']:.1f}–{transit['stop_us']:.1f} µs"
+    ax[GRID_Q.index(0.0), GRID_N.index(20)].axvspan(transit["start_us"], transit["stop_us"], color="0.9", zorder=0,
+                                                     label="transit")
     s = r.series["energy"]
     with_wall = float(time_average(s.column("KE_J"), s.t_us, start_us=50.0, stop_us=200.0) / r.observables.KE_in_J)
     coefficients += [
