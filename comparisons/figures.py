@@ -6,7 +6,8 @@ Every figure id of :data:`FIGURES` (the seed's numbering) maps to a function
 in :mod:`comparisons.seedfigs`; each writes ``fig<id>.png``, ``fig<id>.pdf``
 and its data ``fig<id>.csv`` (plus ``fig<id>_<table>.csv`` where a figure has
 more than one table) into DIR, and the fitted or measured coefficients are
-printed next to the seed's (``coefficients.txt`` in DIR keeps them). Each
+printed next to the seed's, with its tolerance, source and the verdict
+(``coefficients.txt`` in DIR keeps them). Each
 figure's files appear together as soon as it is done
 (:func:`taperchain.output.staged_directory`), so a stopped run keeps the
 figures it finished; unknown ids are refused before anything runs. ``--reduced`` runs small grids
@@ -23,7 +24,7 @@ from taperchain.errors import SceneError
 
 log = logging.getLogger(__name__)
 
-#: Figure id → (module in comparisons.seedfigs, function, caption).
+#: Figure id → (module in comparisons.seedfigs, function, caption); chapter 2 has one module per topic.
 FIGURES: dict[str, tuple[str, str, str]] = {
     "1.2": ("ch1", "phase_space_analytic", "phase space of ẍ + x^(n−1) = 0 (eq. 1.8)"),
     "1.3": ("ch1", "single_grain", "one grain between walls, n = 2 and 2.5"),
@@ -31,31 +32,31 @@ FIGURES: dict[str, tuple[str, str, str]] = {
     "1.5": ("ch1", "half_period_coefficients", "x(n) and A(n) of the half-period law (eq. 1.11)"),
     "1.6": ("ch1", "two_grain_phase_space", "two grains: velocity and position phase spaces"),
     "1.8": ("ch1", "two_grain_overlap", "two grains: overlap versus time"),
-    "2.2": ("ch2", "hard_sphere_surfaces", "hard-sphere E_K(N, q, E_L) (eq. 2.7, 2.10)"),
-    "2.3": ("ch2", "hard_sphere_reversed", "hard-sphere E_K(N, q), impulse at the small end"),
-    "2.4": ("ch2", "tail_energy_n15", "KE(t) of the tail grain, N = 15, ω = 0.05"),
-    "2.5": ("ch2", "tail_energy_n20", "KE(t) of the tail grain, N = 20, ω = 0.05"),
-    "2.6": ("ch2", "tail_grains", "u, v and KE of grains 11–15, N = 15, q = 0 and 0.1, ω = 0.05"),
-    "2.7": ("ch2", "head_tail_forces", "net force on the head and tail grains, N = 15, ω = 0.05"),
-    "2.8": ("ch2", "energy_surfaces", "numerical E_K(N, q) for several ω"),
-    "2.9": ("ch2", "force_surfaces", "numerical F_N(N, q) for several ω"),
-    "2.10": ("ch2", "hard_sphere_difference", "hard sphere minus numerical E_K(N, q), ω = 0"),
-    "2.11": ("ch2", "energy_partition", "system KE/E and PE/E(t), N × q grid"),
-    "2.12": ("ch2", "three_grain_energies", "KE of each grain, N = 3, q = 0.05"),
-    "2.13": ("ch2", "energy_per_grain", "KE per grain at t = 52 µs, N = 15"),
-    "2.14": ("ch2", "energy_landscape", "KE landscape grain × time, N = 20"),
-    "2.15": ("ch2", "velocity_distribution_n4", "velocity distributions with Gaussian fits, N = 4"),
-    "2.16": ("ch2", "velocity_distribution_n20", "velocity distributions with Gaussian fits, N = 20"),
-    "2.17": ("ch2", "virial_vs_grains", "⟨KE⟩/E versus N for several n"),
-    "2.18": ("ch2", "virial_vs_exponent", "⟨KE⟩/E versus n and n/(n + 2) (eq. 2.11)"),
-    "2.19": ("ch2", "grain_partition_100", "⟨KE_i⟩ per grain to 100 µs vs (n/(n+2))/N"),
-    "2.20": ("ch2", "grain_partition_500", "⟨KE_i⟩ per grain to 500 µs vs (n/(n+2))/N"),
-    "2.21": ("ch2", "grain_partition_1000", "⟨KE_i⟩ per grain to 1000 µs vs (n/(n+2))/N"),
-    "2.22": ("ch2", "fluctuations_in_time", "F(t) for several n, q = 0"),
-    "2.23": ("ch2", "fluctuation_fits", "⟨F⟩(N) per n with eq. 2.13; A, k, B versus n (eq. 2.14)"),
-    "2.24": ("ch2", "fluctuation_model", "⟨F⟩ versus n for several N with the model"),
-    "2.25": ("ch2", "max_speed_relaxation", "|v|max(t) with the fit of eq. 2.15"),
-    "2.26": ("ch2", "weibull_fit", "E_K(ω, q) at N = 20: simulation, fit of eq. 2.16, seed eq. 2.17"),
+    "2.2": ("ch2.hard_spheres", "hard_sphere_surfaces", "hard-sphere E_K(N, q, E_L) (eq. 2.7, 2.10)"),
+    "2.3": ("ch2.hard_spheres", "hard_sphere_reversed", "hard-sphere E_K(N, q), impulse at the small end"),
+    "2.4": ("ch2.temporal", "tail_energy_n15", "KE(t) of the tail grain, N = 15, ω = 0.05"),
+    "2.5": ("ch2.temporal", "tail_energy_n20", "KE(t) of the tail grain, N = 20, ω = 0.05"),
+    "2.6": ("ch2.tail_grains", "tail_grains", "u, v and KE of grains 11–15, N = 15, q = 0 and 0.1, ω = 0.05"),
+    "2.7": ("ch2.tail_grains", "head_tail_forces", "net force on the head and tail grains, N = 15, ω = 0.05"),
+    "2.8": ("ch2.surfaces", "energy_surfaces", "numerical E_K(N, q) for several ω"),
+    "2.9": ("ch2.surfaces", "force_surfaces", "the seed's F_N(N, q) for several ω; below, the tail wall's F_out/F_in"),
+    "2.10": ("ch2.surfaces", "hard_sphere_difference", "hard sphere minus numerical E_K(N, q), ω = 0"),
+    "2.11": ("ch2.partition", "energy_partition", "system KE/E and PE/E(t), N × q grid"),
+    "2.12": ("ch2.partition", "three_grain_energies", "KE of each grain, N = 3, q = 0.05"),
+    "2.13": ("ch2.partition", "energy_per_grain", "KE per grain at t = 52 µs, N = 15"),
+    "2.14": ("ch2.partition", "energy_landscape", "KE landscape grain × time, N = 20"),
+    "2.15": ("ch2.distributions", "velocity_distribution_n4", "velocity distributions with Gaussian fits, N = 4"),
+    "2.16": ("ch2.distributions", "velocity_distribution_n20", "velocity distributions with Gaussian fits, N = 20"),
+    "2.17": ("ch2.virial", "virial_vs_grains", "⟨KE⟩/E versus N for several n"),
+    "2.18": ("ch2.virial", "virial_vs_exponent", "⟨KE⟩/E versus n and n/(n + 2) (eq. 2.11)"),
+    "2.19": ("ch2.virial", "grain_partition_100", "⟨KE_i⟩ per grain to 100 µs vs (n/(n+2))/N"),
+    "2.20": ("ch2.virial", "grain_partition_500", "⟨KE_i⟩ per grain to 500 µs vs (n/(n+2))/N"),
+    "2.21": ("ch2.virial", "grain_partition_1000", "⟨KE_i⟩ per grain to 1000 µs vs (n/(n+2))/N"),
+    "2.22": ("ch2.fluctuations", "fluctuations_in_time", "F(t) for several n, q = 0"),
+    "2.23": ("ch2.fluctuations", "fluctuation_fits", "⟨F⟩(N) per n with eq. 2.13; A, k, B versus n (eq. 2.14)"),
+    "2.24": ("ch2.fluctuations", "fluctuation_model", "⟨F⟩ versus n for several N with the model"),
+    "2.25": ("ch2.distributions", "max_speed_relaxation", "|v|max(t) with the fit of eq. 2.15"),
+    "2.26": ("ch2.weibull", "weibull_fit", "E_K(ω, q) at N = 20: simulation, fit of eq. 2.16, seed eq. 2.17"),
     "3.2": ("ch3", "hard_sphere_decorated", "hard-sphere E_K of the decorated chain (eq. 3.25)"),
     "3.3": ("ch3", "decorated_surfaces", "numerical E_K of the decorated chain"),
     "3.4": ("ch3", "decorated_snapshot_52", "KE per grain of DTCs at t = 52 µs"),
@@ -94,12 +95,8 @@ def make_figure(figure_id: str, ctx):
 
 
 def format_coefficients(figure_id: str, result) -> list[str]:
-    lines = []
-    for c in result.coefficients:
-        ours = f"{c.ours:.6g}" if isinstance(c.ours, float) else str(c.ours)
-        seed = "seed prints none" if c.seed is None else (f"seed {c.seed:.6g}" if isinstance(c.seed, float) else f"seed {c.seed}")
-        lines.append(f"Fig. {figure_id:5s} {c.name}: {ours}   ({seed}){'; ' + c.note if c.note else ''}")
-    return lines
+    """One line per coefficient: ours, the seed's value with its tolerance and source, the verdict."""
+    return [f"Fig. {figure_id:5s} {c.line()}" for c in result.coefficients]
 
 
 def main(args) -> int:

@@ -13,7 +13,7 @@ import numpy as np
 from discrete.analysis import snapshot
 from discrete.analysis.surfaces import surface
 
-from .common import Coefficient, FigureResult, base_scene, keys, label, new_figure, record
+from .common import Coefficient, FigureResult, about, base_scene, keys, label, new_figure, record
 
 SNAPSHOT_Q = (0.0, 0.05, 0.1)
 SNAPSHOT_F = (1.0, 0.7, 0.3)
@@ -56,17 +56,20 @@ def hard_sphere_decorated(ctx) -> FigureResult:
 
 
 def decorated_surfaces(ctx) -> FigureResult:
-    """Fig. 3.3: numerical E_K of the DTC over N × q_d for several f."""
+    """Fig. 3.3: numerical E_K of the DTC over N × q_d for several f (the CSV adds F_N and F_N_wall, as Fig. 2.9)."""
     grains, tapers, interstitials = _decorated_axes(ctx)
     base = base_scene(**keys(kind="decorated", grains=5))
-    data = surface(base, {"chain.interstitial": interstitials, "chain.grains": grains, "chain.taper": tapers})
+    data = surface(base, {"chain.interstitial": interstitials, "chain.grains": grains, "chain.taper": tapers},
+                   net_forces=True)
     fig, ax = new_figure(1, len(interstitials), width=3.3, height=3.0)
     _panels(ax, interstitials, tapers, grains, data["E_K"], "numerical")
     point = surface(base, {"chain.interstitial": [0.3], "chain.grains": [5], "chain.taper": [0.1]})["E_K"].item()
     hs = _hard_sphere(grains, tapers, interstitials)
     return FigureResult(fig, {"": _long(interstitials, grains, tapers, {"E_K": data["E_K"], "F_N": data["F_N"],
+                                                                       "F_N_wall": data["F_N_wall"],
                                                                        "E_K_hard_sphere": hs})},
-                        [Coefficient("E_K(f=0.3, N=5, q_d=0.1)", point, 0.10, "seed: 'about 10 %'"),
+                        [Coefficient("E_K(f=0.3, N=5, q_d=0.1)", point,
+                                     about(0.10, 0.01, "§3.3.1", "'about 10 %', read as 9–11 %")),
                          Coefficient("share of grid points with f ≤ 0.7 where numerical E_K > hard sphere",
                                      float(np.mean((data["E_K"] > hs)[np.array(interstitials) <= 0.7])), None,
                                      "seed: hard spheres greatly over-predict the mitigation of the DTC")])
@@ -86,15 +89,15 @@ def _snapshot(ctx, at_us: float) -> FigureResult:
     fig, ax = new_figure(len(SNAPSHOT_Q), len(SNAPSHOT_F), width=3.2, height=2.4, sharey=True)
     table = {"grain": np.arange(1, 16)}
     for (q, f), r in runs.items():
-        s = r.series
-        ke = snapshot(s["ke_J"], s["t_us"], at_us) / r.KE_in_J
+        grains_ke, energy = r.series["kinetic_energy"], r.series["energy"]
+        ke = snapshot(grains_ke.values, grains_ke.t_us, at_us) / r.observables.KE_in_J
         a = ax[SNAPSHOT_Q.index(q), SNAPSHOT_F.index(f)]
         a.bar(table["grain"], ke, color=["C0" if i % 2 == 0 else "C1" for i in range(15)])
         a.set(title=f"q_d = {label(q)}, f = {f:g}", xlabel="grain (1 = head)")
         inset = a.inset_axes((0.55, 0.55, 0.42, 0.4))
-        system = s["system_ke_J"] / r.KE_in_J
-        inset.plot(s["t_us"], system, lw=0.6)
-        inset.plot([at_us], [np.interp(at_us, s["t_us"], system)], "ko", ms=3)
+        system = energy.column("KE_J") / r.observables.KE_in_J
+        inset.plot(energy.t_us, system, lw=0.6)
+        inset.plot([at_us], [np.interp(at_us, energy.t_us, system)], "ko", ms=3)
         inset.tick_params(labelsize=5)
         table[f"ke_over_ke_in_q{label(q)}_f{f:g}"] = ke
     for row in ax:
