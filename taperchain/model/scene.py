@@ -144,6 +144,9 @@ class ImpactKeys:
 class WallsKeys:
     head: str = key("elastic", "wall behind the head grain", choices=("elastic", "rigid", "none"))
     tail: str = key("elastic", "wall after the tail grain", choices=("elastic", "rigid", "none"))
+    preload_kN: float = key(0.0, "static force F0 pressing the chain between the walls before the impact "
+                            "(precompression; every contact carries F0 at rest; needs both walls)", low=0.0,
+                            solvers=DISCRETE)
 
 
 @dataclass(frozen=True)
@@ -155,6 +158,16 @@ class ContactKeys:
     unloading_switch: str = key("located", "where the ω jump happens: located (turn of δ found between steps, "
                                 "2nd order) or seed (first step after the turn, Appendix A, 1st order)",
                                 choices=("located", "seed"), solvers=DISCRETE)
+    damping: str = key("none", "viscous dashpot of every contact, instead of ω: kuwabara-kono "
+                       "(F = k·(δ^(n−1) + A·d(δ^(n−1))/dt), LAMMPS damping viscoelastic) or linear "
+                       "(F = k·δ^(n−1) + γ·dδ/dt, LAMMPS damping velocity); never attractive",
+                       choices=("none", "kuwabara-kono", "linear"), solvers=DISCRETE)
+    damping_time_us: float | None = key(None, 'Kuwabara–Kono dissipative time A (contact.damping = '
+                                        '"kuwabara-kono" only)', low=0.0, low_open=True, solvers=DISCRETE,
+                                        default_doc="—")
+    dashpot_kg_s: float | None = key(None, 'linear dashpot coefficient γ, kg/s = mg/µs (contact.damping = '
+                                     '"linear" only)', low=0.0, low_open=True, solvers=DISCRETE,
+                                     default_doc="—")
 
 
 @dataclass(frozen=True)
@@ -475,6 +488,7 @@ def _check_consistency(scene: Scene) -> None:
     if scene.mesh.dim == 2 and "mesh.symmetry" in scene.explicit and scene.mesh.symmetry != "full":
         raise SceneError("mesh.symmetry", f"only for mesh.dim = 3 (the 2-D model is axisymmetric); "
                                           f"got {scene.mesh.symmetry!r}")
+    _check_walls_and_contact(scene)
     e = scene.effects
     if e.plasticity == "none":
         for path, on in (("effects.rate", e.rate), ("effects.heating", e.heating)):
@@ -483,6 +497,26 @@ def _check_consistency(scene: Scene) -> None:
     if e.rate and e.plasticity == "linear":
         raise SceneError("effects.rate", 'is the Johnson–Cook rate term: needs effects.plasticity = "johnson-cook"')
     material_of(scene)  # the material's constants, overrides applied, must be physical
+
+
+#: contact.damping → the coefficient key it needs.
+DAMPING_COEFFICIENT = {"kuwabara-kono": "contact.damping_time_us", "linear": "contact.dashpot_kg_s"}
+
+
+def _check_walls_and_contact(scene: Scene) -> None:
+    """A preload needs both walls; each damping model takes exactly its own coefficient."""
+    w = scene.walls
+    if w.preload_kN > 0.0:
+        for path, kind in (("walls.head", w.head), ("walls.tail", w.tail)):
+            if kind == "none":
+                raise SceneError("walls.preload_kN", f'needs both walls to press the chain between ({path} is "none")')
+    damping = scene.contact.damping
+    for kind, path in DAMPING_COEFFICIENT.items():
+        given = scene.get(path) is not None
+        if damping == kind and not given:
+            raise SceneError(path, f'required with contact.damping = "{kind}"')
+        if damping != kind and given:
+            raise SceneError(path, f'only for contact.damping = "{kind}" (it is "{damping}")')
 
 
 def load_scene(path: str | Path | None = None, overrides=()) -> Scene:
