@@ -25,6 +25,16 @@ a_i = (F_{i−1,i} − F_{i,i+1})/m_i and its second half kick — the
 floating-point operations of kernel.py in its order, so the two agree to
 the last bit in practice (tests/discrete/test_batch.py asserts 1e-12).
 
+The features a scene may ask for (docs/discrete_features.md) follow the
+single-chain kernel too: a preload starts every lane from its static state
+(preload.py; the tail wall's offset Δ sits in the parameter row's U slot, and
+the whole chain is swept from the first step, since no row is at rest
+exactly), and a dashpot (contact_law.py) keeps its coefficient in the P2 slot
+of the row of its contact (damped kernels keep no restitution history). A
+chain where a contact beyond the nearest neighbour could close (gaps.py) is
+not batched: the solver runs it through the single-chain kernel, which
+watches for it.
+
 Two things cost nothing in accuracy:
 
 - contacts are open below kernel.py's floor (δ^(n−1) < 1e-200), exactly as
@@ -53,7 +63,7 @@ import numba
 import numpy as np
 
 from . import kernel as K
-from .contact_law import contact, law_form, open_below
+from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below
 from .restitution import may_turn, seed_factor
 from .observables import PEAK_THRESHOLD, first_peaks
 from .problem import AUTO_DURATION_CONTACTS_PER_GRAIN, ChainProblem
@@ -75,6 +85,10 @@ W = 8
 # + 1, + 2 = s, s²/2, s/2 of Verlet sub-step j (s = w_j·dt).
 F_U, F_V, F_A, F_P, F_P2, F_PHI, F_K, F_M, F_FL, F_KEEP, F_D, F_HS = range(12)
 FIELDS = F_HS + 9
+# Features in slots their kernels leave free: a contact's dashpot coefficient
+# in P2 (a damped kernel is never lossy), the preload's tail-wall offset Δ in
+# the parameter row's U (it has no grain).
+F_C, F_OFF = F_P2, F_U
 # per-lane event rows, after the single-chain kernel's EV_* layout
 _V_PREV, _A_PREV, _U_PREV, _DONE, _LIMIT = K.EV_SIZE, K.EV_SIZE + 1, K.EV_SIZE + 2, K.EV_SIZE + 3, K.EV_SIZE + 4
 _A_PREV2 = K.EV_A_PREV2
@@ -87,7 +101,9 @@ class ChainSetup:
 
     masses_mg (N,), k_pairs (N−1,) = n·a per pair, k_head/k_tail = n·a of the
     walls (0 where none), keep = 1 − ω, dt_us, max_steps (run.duration_us),
-    v0_mm_us the head grain's initial speed.
+    v0_mm_us the head grain's initial speed; under a preload u0_mm (N,) the
+    static state, tail_offset_mm and preload_kN (problem.py); damping and
+    dashpots (N+1,) in the kernels' history order (pairs, head wall, tail wall).
     """
 
     masses_mg: np.ndarray
@@ -102,6 +118,11 @@ class ChainSetup:
     exponent: float
     integrator: str
     switch: str = "located"
+    u0_mm: np.ndarray | None = None
+    tail_offset_mm: float = 0.0
+    preload_kN: float = 0.0
+    damping: str = "none"
+    dashpots: np.ndarray | None = None
 
     @property
     def grains(self) -> int:
@@ -116,7 +137,8 @@ class ChainSetup:
     def kernel(self) -> tuple:
         """The arguments of :func:`build_batch_kernel` for this chain."""
         lossy = self.keep < 1.0
-        return (self.exponent, lossy, self.switch if lossy else "seed", self.integrator)
+        return (self.exponent, lossy, self.switch if lossy else "seed", self.integrator, self.damping,
+                self.preload_kN > 0.0)
 
     def estimated_steps(self) -> float:
         """A cheap guess at the steps to the first peaks, for sorting batches."""
@@ -130,7 +152,9 @@ class ChainSetup:
                    k_head=n_exp * chain.wall_strength("head"), k_tail=n_exp * chain.wall_strength("tail"),
                    tail_wall=chain.tail_wall != "none", keep=1.0 - problem.restitution, dt_us=problem.dt_us,
                    max_steps=problem.steps, v0_mm_us=problem.v0_mm_us, exponent=problem.exponent,
-                   integrator=problem.integrator, switch=problem.switch)
+                   integrator=problem.integrator, switch=problem.switch, u0_mm=problem.u0_mm,
+                   tail_offset_mm=problem.tail_offset_mm, preload_kN=problem.preload_kN, damping=problem.damping,
+                   dashpots=problem.dashpots)
 
 
 @dataclass(frozen=True)
@@ -173,22 +197,25 @@ class BatchTiming:
 # slot offsets as unsigned integers: unsigned indices carry no negative-index
 # wraparound, so LLVM sees W consecutive addresses and emits SIMD loads/stores
 _U, _V, _A, _P, _P2, _PHI, _K, _M, _FL, _KEEP, _D = (np.uint64(f * W) for f in range(F_HS))
+_C, _OFF = np.uint64(F_C * W), np.uint64(F_OFF * W)
 _HS = tuple(np.uint64((F_HS + 3 * j) * W) for j in range(3))
 _ROW = np.uint64(FIELDS * W)
 _ONE = np.uint64(W)
 
 
 @numba.njit(inline="always")
-def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor):
+def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, rate):
     """Force of the contact stored in row ``r`` at overlap d: the shared law (contact_law.py).
 
     Its restitution history lives in the row's P (both switches), P2 and PHI
     (the located switch) slots (restitution.py); ``correct`` applies the located
-    switch's turn correction (False where no lane turns).
+    switch's turn correction (False where no lane turns). Damped: its dashpot
+    in the C slot, ``rate`` = δ̇.
     """
     p1 = S[r + _P + l]
+    c = S[r + _C + l] if damping != NO_DAMPING else 0.0
     f, dd, new, _ = contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l],
-                            form, m_exp, floor, lossy, correct)
+                            form, m_exp, floor, lossy, correct, damping, c, rate)
     if lossy:
         if located:
             S[r + _P2 + l] = p1
@@ -217,7 +244,42 @@ def _kick(S, r, q, l, hk, f):
 
 
 @numba.njit(inline="always")
-def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, width):
+def _predicted(S, q, l, hk):
+    """Row q's velocity at the force evaluation, v + (s/2)·a_old (kernel.py's damped overlap rates)."""
+    return S[q + _V + l] + S[q + hk + l] * S[q + _A + l]
+
+
+@numba.njit(inline="always")
+def _initial_forces(S, base, n, form, m_exp, floor, damping, width):
+    """The solver's force evaluation at t = 0 (kernel.accelerations): every row's A from the initial state.
+
+    Only preloaded blocks need it (elsewhere every force is 0 at t = 0).
+    The rates are v_i − v_{i+1} (nothing predicted at rest).
+    """
+    p = base
+    r = base + _ROW
+    for lane in range(width):
+        l = np.uint64(lane)
+        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, False, False, False, floor, damping,
+                                  -S[r + _V + l])
+    for i in range(n - 1):
+        q = r + _ROW
+        for lane in range(width):
+            l = np.uint64(lane)
+            f = _contact(S, r, S[r + _U + l] - S[q + _U + l], l, form, m_exp, False, False, False, floor, damping,
+                         S[r + _V + l] - S[q + _V + l])
+            S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
+            S[q + _FL + l] = f
+        r = q
+    for lane in range(width):
+        l = np.uint64(lane)
+        f = _contact(S, r, S[r + _U + l] + S[base + _OFF + l], l, form, m_exp, False, False, False, floor, damping,
+                     S[r + _V + l])
+        S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
+
+
+@numba.njit(inline="always")
+def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, width, damping, preload):
     """One Verlet (sub)step of the W chains of the block at ``S[base:]``.
 
     Per row i: drift row i+1 (u += s·v + s²/2·a, v += s/2·a), the force f of
@@ -226,9 +288,12 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
     vectorise. Rows above ``front`` are exactly zero in every lane and are
     skipped. ``hs`` is the slot of the sub-step's factors. Returns the new
     front: one row further once the force reaches the first resting row.
+    Damped (``damping``): each contact's rate from the predicted velocities
+    (:func:`_predicted`); ``preload``: the tail wall's overlap is u + Δ.
     """
     hh = hs + _ONE
     hk = hs + _ONE + _ONE
+    damped = damping != NO_DAMPING
     p = base              # parameter row: the head wall
     r = base + _ROW       # row 0
     for lane in range(width):
@@ -236,7 +301,9 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
         a0 = S[r + _A + l]
         S[r + _U + l] += S[r + hs + l] * S[r + _V + l] + S[r + hh + l] * a0
         S[r + _V + l] += S[r + hk + l] * a0
-        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor)
+        rate = -_predicted(S, r, l, hk) if damped else 0.0
+        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor, damping,
+                                  rate)
     for i in range(front):
         q = r + _ROW
         if located:
@@ -254,23 +321,28 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
             if fixes:
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, True, floor))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, True, floor,
+                                                   NO_DAMPING, 0.0))
             else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, False, floor))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, False, floor,
+                                                   NO_DAMPING, 0.0))
             r = q
             continue
         for lane in range(width):
             l = np.uint64(lane)
             u1 = _drift(S, q, r, l, hs, hh, hk)
-            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor)
+            rate = _predicted(S, r, l, hk) - _predicted(S, q, l, hk) if damped else 0.0
+            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor, damping, rate)
             _kick(S, r, q, l, hk, f)
         r = q
     if front == n - 1:
         for lane in range(width):
             l = np.uint64(lane)
-            f = _contact(S, r, S[r + _U + l], l, form, m_exp, lossy, located, located, floor)
+            rate = _predicted(S, r, l, hk) if damped else 0.0
+            d = S[r + _U + l] + S[base + _OFF + l] if preload else S[r + _U + l]
+            f = _contact(S, r, d, l, form, m_exp, lossy, located, located, floor, damping, rate)
             acc = (S[r + _FL + l] - f) * S[r + _M + l]
             S[r + _A + l] = acc
             S[r + _V + l] += S[r + hk + l] * acc
@@ -286,7 +358,7 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
 
 
 @numba.njit(inline="always")
-def _watch_tail(S, t, E, step, tail_wall):
+def _watch_tail(S, t, E, step, tail_wall, base, preload):
     """The single-chain kernel's first-peak events for each lane; returns lanes finished."""
     hits = 0
     for l in range(W):
@@ -321,7 +393,8 @@ def _watch_tail(S, t, E, step, tail_wall):
                     E[K.EV_KE_BRACKET + 3, l] = at
             elif tail_wall[l] and E[K.EV_F_FOUND, l] == 0.0:
                 # then the first maximum of the tail-wall overlap: v goes from + to −
-                if v_prev > 0.0 and vt <= 0.0 and ut > 0.0:
+                closed = ut + S[base + _OFF + np.uint64(l)] > 0.0 if preload else ut > 0.0
+                if v_prev > 0.0 and vt <= 0.0 and closed:
                     E[K.EV_F_FOUND, l] = 1.0
                     E[K.EV_F_STEP, l] = step
                     E[K.EV_F_BRACKET, l] = E[_U_PREV, l]
@@ -351,7 +424,8 @@ def _watch_tail(S, t, E, step, tail_wall):
 
 
 @lru_cache(maxsize=32)
-def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: str):
+def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: str, damping: str = "none",
+                       preload: bool = False):
     """Compile (or load from numba's cache) the block integrator for one group.
 
     The returned ``integrate(S, E, tail_wall, n, rows_swept, W)`` runs every
@@ -364,6 +438,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     located = lossy and switch == "located"
     n_sub = 1 if integrator == "verlet" else 3
     hs0, hs1, hs2 = _HS
+    kind = DAMPING[damping]
 
     @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
     def integrate(S, E, tail_wall, n, rows_swept, width):
@@ -378,19 +453,29 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
                 if Eb[_DONE, l] == 0.0:
                     active += 1
             front = 0 if n == 1 else 1
+            if preload:  # no row is at rest exactly: sweep them all, from the static state's forces
+                front = n - 1
+                _initial_forces(S, base, n, form, m_exp, floor, kind, width)
+                for l in range(W):
+                    Eb[_V_PREV, l] = S[t + _V + np.uint64(l)]
+                    Eb[_A_PREV, l] = S[t + _A + np.uint64(l)]
+                    Eb[_U_PREV, l] = S[t + _U + np.uint64(l)]
             step = 0
             rows = 0
             while active > 0:
                 step += 1
                 rows += (front + 1) * n_sub
-                front = _sweep_block(S, base, n, hs0, front, form, m_exp, lossy, located, floor, width)
+                front = _sweep_block(S, base, n, hs0, front, form, m_exp, lossy, located, floor, width, kind,
+                                     preload)
                 if n_sub == 3:
-                    front = _sweep_block(S, base, n, hs1, front, form, m_exp, lossy, located, floor, width)
-                    front = _sweep_block(S, base, n, hs2, front, form, m_exp, lossy, located, floor, width)
+                    front = _sweep_block(S, base, n, hs1, front, form, m_exp, lossy, located, floor, width, kind,
+                                         preload)
+                    front = _sweep_block(S, base, n, hs2, front, form, m_exp, lossy, located, floor, width, kind,
+                                         preload)
                 if front == n - 1:
-                    active -= _watch_tail(S, t, Eb, step, twb)
+                    active -= _watch_tail(S, t, Eb, step, twb, base, preload)
                 elif step >= Eb[_LIMIT].min():
-                    active -= _watch_tail(S, t, Eb, step, twb)
+                    active -= _watch_tail(S, t, Eb, step, twb, base, preload)
             rows_swept[b] = rows
 
     return integrate
@@ -443,6 +528,13 @@ def _pack(setups: list[ChainSetup]):
         rows[c, 1:, F_M] = 1.0 / s.masses_mg
         rows[c, 1:-1, F_K] = s.k_pairs
         rows[c, -1, F_K] = s.k_tail
+        if s.u0_mm is not None:      # the static state under a preload
+            rows[c, 1:, F_U] = s.u0_mm
+            rows[c, 0, F_OFF] = s.tail_offset_mm
+        if s.dashpots is not None:   # history order: pairs, head wall, tail wall
+            rows[c, 0, F_C] = s.dashpots[n - 1]
+            rows[c, 1:-1, F_C] = s.dashpots[:n - 1]
+            rows[c, -1, F_C] = s.dashpots[n]
         rows[c, 1, F_V] = s.v0_mm_us
         ke_in = 0.5 * s.masses_mg[0] * s.v0_mm_us**2
         E[c, K.EV_THRESHOLD] = PEAK_THRESHOLD * ke_in
@@ -505,5 +597,6 @@ def _refine(events: np.ndarray, setup: ChainSetup, ke_in: float, steps: int) -> 
     """The first-peak observables from one chain's brackets (observables.first_peaks, as the solver)."""
     dt = setup.dt_us
     peaks = first_peaks(events, grains=setup.grains, tail_mass_mg=setup.masses_mg[-1], ke_in_J=ke_in,
-                        k_tail=setup.k_tail, exponent=setup.exponent, dt_us=dt)
+                        k_tail=setup.k_tail, exponent=setup.exponent, dt_us=dt, tail_offset_mm=setup.tail_offset_mm,
+                        preload_kN=setup.preload_kN)
     return ChainOutcome(*peaks, float(ke_in), dt, steps)

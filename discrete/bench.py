@@ -81,7 +81,7 @@ def time_kernel(scene: Scene, *, dt_us: float, steps: int) -> dict:
     st = KernelState(problem)
     contacts = st.contacts()
     rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, chain.grains, 1)
-    accelerations(st.u, st.acc, *contacts, st.forces)
+    accelerations(st.u, st.v, st.acc, *contacts, st.forces)
     records = (rec_u, rec_v, rec_f, rec_pe, st.forces, st.events)
     integrate(st.u, st.v, st.acc, *contacts, dt_us, 0, steps + 1, *records, 0)  # compile
     wall, cpu = time.perf_counter(), time.thread_time()

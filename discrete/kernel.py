@@ -3,7 +3,7 @@
 Equations of motion (seed eq. 1.6, generalised to a·δⁿ and walls, §1.3.4):
 
     m_i z̈_i = F(δ_{i−1,i}) − F(δ_{i,i+1}),   δ_{i,i+1} = u_i − u_{i+1},
-    δ_head = −u_0,   δ_tail = u_{N−1},
+    δ_head = −u_0,   δ_tail = u_{N−1} (+ Δ under a preload),
 
 with u the displacement from the just-touching start (the seed's relative
 coordinates), positive towards the tail. Integrated by velocity Verlet
@@ -13,7 +13,21 @@ coordinates), positive towards the tail. Integrated by velocity Verlet
 :class:`KernelSpec`: the force law for n (no ``pow`` for n = 5/2), the
 unloading branch only when ω > 0, a wall term only where a wall exists, and
 the recording of only the series asked for. Everything else is dead code that
-is never compiled.
+is never compiled. Three features are compiled in only for the scenes that
+need them (docs/discrete_features.md):
+
+- ``preload``: the tail wall has moved Δ towards the head (preload.py), its
+  overlap is u_{N−1} + Δ;
+- ``damping``: the dashpot of contact_law.py; the overlap rate of each
+  contact is taken from the velocities predicted at the force evaluation,
+  v + (s/2)·a_old, second order for a smooth force (LAMMPS takes the
+  half-step velocity v: first order); the dashpots' own kinks at first touch
+  set the measured orders (1.5 and 1, docs/discrete_features.md);
+- ``watch_gaps``: after every step, whether a grain overlaps the grain (or
+  wall) two places away — the one between squeezed to nothing — which the
+  nearest-neighbour model cannot describe: the kernel stops there and says
+  where (gaps.py). It is compiled in only when an energy bound does not rule
+  it out.
 
 While it runs, the kernel watches the tail grain for the first-peak
 observables (seed §2.3.2): the first maximum of its kinetic energy (the power
@@ -55,7 +69,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from .contact_law import contact, law_form, open_below
+from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below
 from .restitution import H_FACTOR, H_PREV, H_PREV2
 
 # Layout of the ``events`` array shared with observables.py.
@@ -65,7 +79,11 @@ EV_F_BRACKET = 9    # u0, v0, u1, v1 of the tail grain around the wall-overlap p
 EV_N_FOUND, EV_N_STEP = 13, 14
 EV_N_BRACKET = 15   # a at steps k−2, k−1, k around the first maximum of the tail grain's net force
 EV_A_PREV2 = 18     # the tail grain's acceleration two steps back (carried across calls)
-EV_SIZE = 19
+EV_GAP_FOUND, EV_GAP_STEP, EV_GAP_WHICH = 19, 20, 21   # a contact beyond the nearest neighbour (gaps.py)
+EV_SIZE = 22
+
+#: Rows of the ``features`` argument (:func:`feature_arrays`).
+F_DAMPING, F_GAP, F_TAIL_OFFSET = 0, 1, 2
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -85,6 +103,9 @@ class KernelSpec:
     record_energy: bool = False  # system potential energy
     stop_at_peaks: bool = True   # stop once E_K (and F_out) are known (F_tail_net comes before E_K)
     integrator: str = "verlet"
+    preload: bool = False        # the tail wall moved by Δ (walls.preload_kN > 0)
+    damping: str = "none"        # contact.damping: "none", "kuwabara-kono", "linear"
+    watch_gaps: bool = False     # stop when a grain overlaps the grain or wall two places away
 
 
 @lru_cache(maxsize=64)
@@ -96,48 +117,90 @@ def build_kernel(spec: KernelSpec):
     stop = spec.stop_at_peaks
     form, m_exp, floor = law_form(spec.exponent), n_exp - 1.0, open_below(spec.exponent)
     correct = lossy and spec.switch == "located"
+    preload, watch_gaps = spec.preload, spec.watch_gaps
+    damping = DAMPING[spec.damping]
+    damped = damping != NO_DAMPING
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def one_contact(d, stiffness, previous, j, keep):
-        """(force, potential a·δⁿ) of contact ``j`` at overlap ``d``; updates its restitution history."""
+    def one_contact(d, stiffness, previous, j, keep, c, rate):
+        """(force, potential a·δⁿ) of contact ``j`` at overlap ``d`` (rate δ̇, dashpot c); updates its history."""
         if lossy:
             p1 = previous[H_PREV, j]
             f, d, new, loading = contact(d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], keep,
-                                         form, m_exp, floor, lossy, correct)
+                                         form, m_exp, floor, lossy, correct, damping, c, rate)
             previous[H_PREV, j] = d
             if correct:  # the located switch also keeps δ_{m−2} and φ (the seed rule needs only δ_{m−1})
                 previous[H_PREV2, j] = p1
                 previous[H_FACTOR, j] = new
         else:
-            f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, form, m_exp, floor, lossy, correct)
+            f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, form, m_exp, floor, lossy, correct,
+                                         damping, c, rate)
         pe = loading * d / n_exp if want_energy else 0.0
         return f, pe
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def contact_forces(u, k, k_head, k_tail, previous, keep, g):
+    def contact_forces(u, v, acc, hk, k, k_head, k_tail, previous, keep, features, g):
         """Contact forces in chain order into ``g`` (N+1,); returns the potential energy.
 
         g[0] is the head wall, g[i+1] the pair (i, i+1), g[N] the tail wall;
         0 when open. No branch in the pair loop, so it is vectorised.
         Restitution history: pair i in column i, head wall N−1, tail wall N.
+        Damped: the overlap rates from the predicted velocities v + hk·acc
+        (``hk`` = half the sub-step; 0 at rest), the coefficients in
+        ``features`` (:func:`feature_arrays`, the history's column order).
         """
         n = u.shape[0]
         pe = 0.0
         for i in range(n - 1):
-            f, e = one_contact(u[i] - u[i + 1], k[i], previous, i, keep)
+            c, rate = 0.0, 0.0
+            if damped:
+                c, rate = features[F_DAMPING, i], (v[i] + hk * acc[i]) - (v[i + 1] + hk * acc[i + 1])
+            f, e = one_contact(u[i] - u[i + 1], k[i], previous, i, keep, c, rate)
             pe += e
             g[i + 1] = f
         g[0] = 0.0
         if head_wall:
-            f, e = one_contact(-u[0], k_head, previous, n - 1, keep)
+            c, rate = 0.0, 0.0
+            if damped:
+                c, rate = features[F_DAMPING, n - 1], -(v[0] + hk * acc[0])
+            f, e = one_contact(-u[0], k_head, previous, n - 1, keep, c, rate)
             pe += e
             g[0] = f
         g[n] = 0.0
         if tail_wall:
-            f, e = one_contact(u[n - 1], k_tail, previous, n, keep)
+            c, rate = 0.0, 0.0
+            if damped:
+                c, rate = features[F_DAMPING, n], v[n - 1] + hk * acc[n - 1]
+            d = u[n - 1]
+            if preload:
+                d = u[n - 1] + features[F_TAIL_OFFSET, 0]
+            f, e = one_contact(d, k_tail, previous, n, keep, c, rate)
             pe += e
             g[n] = f
         return pe
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def gap_closed(u, features):
+        """Which contact beyond the nearest neighbour has closed (gaps.py layout), or −1.
+
+        j < N − 2: grains j and j + 2; N − 2: the head wall and grain 1;
+        N − 1: grain N − 2 and the tail wall.
+        """
+        n = u.shape[0]
+        hit = -1
+        for j in range(n - 2):
+            if u[j] - u[j + 2] > features[F_GAP, j]:
+                hit = j
+        if n >= 2:
+            if head_wall and -u[1] > features[F_GAP, n - 2]:
+                hit = n - 2
+            if tail_wall:
+                d = u[n - 2]
+                if preload:
+                    d = u[n - 2] + features[F_TAIL_OFFSET, 0]
+                if d > features[F_GAP, n - 1]:
+                    hit = n - 1
+        return hit
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def to_record_layout(g, forces):
@@ -149,11 +212,12 @@ def build_kernel(spec: KernelSpec):
         forces[n] = g[n]
 
     @numba.njit(fastmath={"contract"}, error_model="numpy")
-    def accelerations(u, acc, k, k_head, k_tail, inv_mass, previous, keep, forces):
-        """acc = F/m from the overlaps of ``u``, forces into ``forces``; returns Σ a·δⁿ."""
+    def accelerations(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, forces):
+        """acc = F/m from the overlaps of ``u`` (and, damped, the rates of ``v``), forces into ``forces``;
+        returns Σ a·δⁿ."""
         n = u.shape[0]
         g = np.empty(n + 1)
-        pe = contact_forces(u, k, k_head, k_tail, previous, keep, g)
+        pe = contact_forces(u, v, acc, 0.0, k, k_head, k_tail, previous, keep, features, g)
         for i in range(n):
             acc[i] = (g[i] - g[i + 1]) * inv_mass[i]
         to_record_layout(g, forces)
@@ -164,12 +228,13 @@ def build_kernel(spec: KernelSpec):
     weights = (1.0,) if spec.integrator == "verlet" else (YOSHIDA_W1, YOSHIDA_W0, YOSHIDA_W1)
 
     @numba.njit(fastmath={"contract"}, error_model="numpy")
-    def integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, h, nsteps,
+    def integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, h, nsteps,
                   rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, step0):
         """Advance steps step0+1 … step0+nsteps; returns the last step taken.
 
         Row r of the records holds the state after step r·rec_every (row 0 the
-        initial state, filled by the caller).
+        initial state, filled by the caller). ``features`` (:func:`feature_arrays`)
+        holds the preload's tail offset, the dashpots and the gaps where compiled in.
         """
         n = u.shape[0]
         g = np.empty(n + 1)  # contact forces in chain order (contact_forces)
@@ -189,7 +254,7 @@ def build_kernel(spec: KernelSpec):
                 for j in range(n):  # drift and first half kick
                     u[j] += s * v[j] + 0.5 * s * s * acc[j]
                     v[j] += 0.5 * s * acc[j]
-                pe = contact_forces(u, k, k_head, k_tail, previous, keep, g)
+                pe = contact_forces(u, v, acc, 0.5 * s, k, k_head, k_tail, previous, keep, features, g)
                 for j in range(n):  # vectorised: acc_j = (F_{j−1,j} − F_{j,j+1})/m_j, second half kick
                     acc[j] = (g[j] - g[j + 1]) * inv_mass[j]
                     v[j] += 0.5 * s * acc[j]
@@ -207,7 +272,10 @@ def build_kernel(spec: KernelSpec):
                     events[EV_KE_BRACKET + 3] = at
             elif tail_wall and not f_found:
                 # then the first maximum of the tail-wall overlap: v goes from + to −
-                if v_prev > 0.0 and vt <= 0.0 and u[t] > 0.0:
+                closed = u[t] > 0.0
+                if preload:
+                    closed = u[t] + features[F_TAIL_OFFSET, 0] > 0.0
+                if v_prev > 0.0 and vt <= 0.0 and closed:
                     f_found = True
                     events[EV_F_FOUND] = 1.0
                     events[EV_F_STEP] = step
@@ -244,6 +312,14 @@ def build_kernel(spec: KernelSpec):
                             rec_f[r, j] = forces[j]
                     if want_energy:
                         rec_pe[r] = pe
+            if watch_gaps:
+                which = gap_closed(u, features)
+                if which >= 0:  # the model's assumption has failed: stop, and say where
+                    events[EV_GAP_FOUND] = 1.0
+                    events[EV_GAP_STEP] = step
+                    events[EV_GAP_WHICH] = which
+                    events[EV_A_PREV2] = a_prev2
+                    return step
             if stop and ke_found and (f_found or not tail_wall):
                 events[EV_A_PREV2] = a_prev2
                 return step
@@ -251,6 +327,23 @@ def build_kernel(spec: KernelSpec):
         return step0 + nsteps
 
     return integrate, accelerations
+
+
+def feature_arrays(grains: int, *, tail_offset_mm: float = 0.0, damping=None, gaps_mm=None) -> np.ndarray:
+    """The kernels' ``features`` argument, (3, N+1): rows F_DAMPING, F_GAP, F_TAIL_OFFSET.
+
+    F_DAMPING: each contact's dashpot coefficient (contact_law.py) in the
+    restitution history's order (pair i in column i, head wall N−1, tail wall
+    N); F_GAP: the closure thresholds of gaps.py (N used); F_TAIL_OFFSET[0]:
+    Δ of the preload. Zeros where a feature is not compiled in (never read).
+    """
+    features = np.zeros((3, grains + 1))
+    features[F_TAIL_OFFSET, 0] = tail_offset_mm
+    if damping is not None:
+        features[F_DAMPING] = damping
+    if gaps_mm is not None:
+        features[F_GAP, :grains] = gaps_mm
+    return features
 
 
 def empty_records(spec: KernelSpec, grains: int, rows: int):

@@ -18,6 +18,10 @@ them with :mod:`taperchain.model.peaks`:
 Without a tail wall the tail grain separates and flies off: its kinetic
 energy stops growing when its last contact opens (m·v·a reaches 0), and that
 plateau is KE_out; F_out is then undefined (None).
+
+Under a preload F0 (preload.py) the observables stay those of the impact: the
+tail grain's kinetic energy and net force are zero at rest anyway, and F_out
+is the first peak of the tail-wall force above F0, k_tail·(u_max + Δ)^(n−1) − F0.
 """
 from __future__ import annotations
 
@@ -45,10 +49,11 @@ def brackets(events) -> tuple[Bracket | None, Bracket | None, Samples | None]:
 
 
 def first_peaks(events, *, grains: int, tail_mass_mg: float, ke_in_J: float, k_tail: float,
-                exponent: float, dt_us: float):
+                exponent: float, dt_us: float, tail_offset_mm: float = 0.0, preload_kN: float = 0.0):
     """(E_K, t_peak_us, F_out_kN, t_F_out_us, F_tail_net_kN, t_F_tail_net_us) from ``events``; None where not found.
 
     N = 1: the head is the tail and its kinetic energy peaks at t = 0 (E_K = 1).
+    Preloaded: F_out is the peak's excess over F0 (the tail wall moved in by Δ).
     """
     e_k = t_peak = f_out = t_f = f_net = t_net = None
     ke, wall, net = brackets(events)
@@ -59,7 +64,10 @@ def first_peaks(events, *, grains: int, tail_mass_mg: float, ke_in_J: float, k_t
         e_k = ke_out / ke_in_J
     if wall is not None:
         t_f, u_peak = overlap_peak(wall, dt_us=dt_us)
-        f_out = k_tail * u_peak ** (exponent - 1.0)
+        if preload_kN > 0.0:
+            f_out = k_tail * (u_peak + tail_offset_mm) ** (exponent - 1.0) - preload_kN
+        else:
+            f_out = k_tail * u_peak ** (exponent - 1.0)
     if net is not None:
         t_net, a_max = parabola_extremum(net, dt_us=dt_us)
         f_net = tail_mass_mg * a_max

@@ -53,6 +53,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from taperchain.errors import SceneError
 from taperchain.model.hertz import max_overlap_mm
 from taperchain.model.peaks import PEAK_THRESHOLD
 from taperchain.model.run import Cost, Observables, Run
@@ -269,6 +270,9 @@ def solve_ivp_chain(scene: Scene, *, method: str = "DOP853", rtol: float = 1e-10
     if not 0.0 < rtol < 1.0:
         raise ValueError(f"rtol must be in (0, 1) (got {rtol!r})")
     problem = problem_of(scene)
+    for path, used in (("walls.preload_kN", problem.preload_kN > 0.0), ("contact.damping", problem.damping != "none")):
+        if used:   # not modelled here: refuse rather than integrate another problem
+            raise SceneError(path, "the event-located ODE reference (discrete/odeint.py) does not model it")
     chain = problem.chain
     n = chain.grains
     n_exp = problem.exponent

@@ -33,13 +33,14 @@ def test_precursor_has_no_subnormals():
     k = 2.5 * chain.pair_strengths
     k_head, k_tail = 2.5 * chain.wall_strength("head"), 2.5 * chain.wall_strength("tail")
     inv_mass, previous, forces = 1.0 / chain.masses_mg, np.zeros(n + 1), np.zeros(n + 1)
+    features = K.feature_arrays(n)
     events = np.zeros(K.EV_SIZE)
     events[K.EV_THRESHOLD] = 1e300  # never a peak: keep going
     rec = K.empty_records(spec, n, 1)
     tiny = np.finfo(float).tiny
     done = 0
     for chunk in (5, 20, 100, 1000, 5000, 20000):
-        done = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, 1.0, 1e-3, chunk, chunk + 1,
+        done = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, 1.0, features, 1e-3, chunk, chunk + 1,
                          *rec, forces, events, done)
         for x in (u, v, acc):
             assert not np.any((x != 0.0) & (np.abs(x) < tiny))
