@@ -180,27 +180,28 @@ def build_kernel(spec: KernelSpec):
         return pe
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def gap_closed(u, features):
+    def gap_closed(u, gaps, offset):
         """Which contact beyond the nearest neighbour has closed (gaps.py layout), or −1.
 
-        j < N − 2: grains j and j + 2; N − 2: the head wall and grain 1;
-        N − 1: grain N − 2 and the tail wall.
+        ``gaps`` (N,) the thresholds, ``offset`` the preload's Δ. j < N − 2:
+        grains j and j + 2; N − 2: the head wall and grain 1; N − 1: grain
+        N − 2 and the tail wall.
         """
         n = u.shape[0]
-        hit = -1
-        for j in range(n - 2):
-            if u[j] - u[j + 2] > features[F_GAP, j]:
-                hit = j
+        closed = 0
+        for j in range(n - 2):   # a branch-free count first (vectorised), the index only when one has closed
+            closed += u[j] - u[j + 2] > gaps[j]
         if n >= 2:
-            if head_wall and -u[1] > features[F_GAP, n - 2]:
-                hit = n - 2
-            if tail_wall:
-                d = u[n - 2]
-                if preload:
-                    d = u[n - 2] + features[F_TAIL_OFFSET, 0]
-                if d > features[F_GAP, n - 1]:
-                    hit = n - 1
-        return hit
+            closed += head_wall and -u[1] > gaps[n - 2]
+            closed += tail_wall and u[n - 2] + offset > gaps[n - 1]
+        if closed == 0:
+            return -1
+        for j in range(n - 2):
+            if u[j] - u[j + 2] > gaps[j]:
+                return j
+        if head_wall and -u[1] > gaps[n - 2]:
+            return n - 2
+        return n - 1
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def to_record_layout(g, forces):
@@ -239,6 +240,8 @@ def build_kernel(spec: KernelSpec):
         n = u.shape[0]
         g = np.empty(n + 1)  # contact forces in chain order (contact_forces)
         t = n - 1
+        gaps = features[F_GAP, :n]
+        offset = features[F_TAIL_OFFSET, 0] if preload else 0.0
         threshold = events[EV_THRESHOLD]
         ke_found = events[EV_KE_FOUND] > 0.0
         f_found = events[EV_F_FOUND] > 0.0
@@ -313,7 +316,7 @@ def build_kernel(spec: KernelSpec):
                     if want_energy:
                         rec_pe[r] = pe
             if watch_gaps:
-                which = gap_closed(u, features)
+                which = gap_closed(u, gaps, offset)
                 if which >= 0:  # the model's assumption has failed: stop, and say where
                     events[EV_GAP_FOUND] = 1.0
                     events[EV_GAP_STEP] = step
