@@ -13,6 +13,13 @@ arrays. The translation resolves every ``auto``:
 - the sampling interval of recorded series: ``outputs.interval_us``, or 1/20
   of the shortest contact time (every contact sampled at least 20 times).
 
+It also refuses, up front and with the reason, what cannot run well: radii
+spanning more than MIN_RADIUS_RATIO (the masses, ∝ r³, leave the range where
+double precision holds a chain), and any run whose estimated step count
+(cost.py) exceeds ``run.max_steps``: the message says which contact sets the
+step, its size and contact time, the estimated steps and time, and what
+would be cheap (``run.stepping = "adaptive"``, fewer grains, a smaller taper).
+
 Units: mm, µs, mg, kN.
 """
 from __future__ import annotations
@@ -25,6 +32,7 @@ from taperchain.model.chain import Chain
 from taperchain.model.scene import SERIES_DISCRETE, Scene, chain_of
 from taperchain.model.units import mm_us
 
+from .cost import estimate
 from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
 
 #: With ``run.duration_us = "auto"`` a run gives up on the first peaks after
@@ -32,6 +40,9 @@ from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
 AUTO_DURATION_CONTACTS_PER_GRAIN = 40.0
 #: The ``auto`` sampling interval: this fraction of the shortest contact time.
 AUTO_INTERVAL_CONTACT_FRACTION = 0.05
+#: Radii may span at most this ratio (smallest / largest): below it masses ∝ r³ fall under 1e-90 of
+#: the head's and accelerations, steps and energies leave the range double precision keeps meaningful.
+MIN_RADIUS_RATIO = 1.0e-30
 
 
 @dataclass(frozen=True)
@@ -49,6 +60,10 @@ class ChainProblem:
     steps : steps of dt_us covering the duration.
     stop_at_peaks : stop once the first-peak observables are known (auto duration).
     interval_us : sampling interval of recorded series.
+    stepping : "fixed" (dt_us throughout) or "adaptive" (powers of two of dt_us, adaptive.py).
+    fraction : run.contact_time_fraction (the adaptive step's fraction of the active contact time).
+    max_steps : the run's step budget (run.max_steps).
+    stop_crossing : stop when grains pass through each other (run.pass_through = "stop", survey.py).
     """
 
     chain: Chain
@@ -62,6 +77,10 @@ class ChainProblem:
     steps: int
     stop_at_peaks: bool
     interval_us: float
+    stepping: str = "fixed"
+    fraction: float = 1.0 / 1500.0
+    max_steps: int = 1_000_000_000
+    stop_crossing: bool = True
 
     @property
     def lossy(self) -> bool:
@@ -81,12 +100,24 @@ def check(scene: Scene) -> None:
     if bad:
         raise SceneError("outputs.series", f"{bad[0]!r} is not a series of the discrete solver; allowed: "
                                            f"{', '.join(SERIES_DISCRETE)}")
+    if scene.run.stepping == "adaptive" and "outputs.interval_us" in scene.explicit:
+        raise SceneError("outputs.interval_us", 'not used with run.stepping = "adaptive": its series are sampled '
+                                                "every 1/20 of the shortest active contact time (t_us gives each "
+                                                "row's time); remove the key")
 
 
 def problem_of(scene: Scene) -> ChainProblem:
-    """The scene as a :class:`ChainProblem` (checked; every auto resolved)."""
+    """The scene as a :class:`ChainProblem` (checked; every auto resolved; refused when too costly)."""
+    problem = translate(scene)
+    refuse_if_costly(scene, problem)
+    return problem
+
+
+def translate(scene: Scene) -> ChainProblem:
+    """The scene as a :class:`ChainProblem`, without the cost check."""
     check(scene)
     chain = chain_of(scene)
+    _check_radii(scene, chain)
     n = scene.contact.exponent
     v0 = mm_us(scene.impact.velocity_m_s)
     limit = stability_limit_us(chain, v0, n)
@@ -110,4 +141,78 @@ def problem_of(scene: Scene) -> ChainProblem:
         interval = float(scene.outputs.interval_us)
     return ChainProblem(chain=chain, exponent=float(n), restitution=scene.contact.restitution,
                         switch=scene.contact.unloading_switch, integrator=scene.run.integrator, v0_mm_us=v0,
-                        dt_us=dt, duration_us=duration, steps=steps, stop_at_peaks=scene.run.duration_us is None, interval_us=interval)
+                        dt_us=dt, duration_us=duration, steps=steps, stop_at_peaks=scene.run.duration_us is None,
+                        interval_us=interval, stepping=scene.run.stepping, fraction=scene.run.contact_time_fraction,
+                        max_steps=scene.run.max_steps, stop_crossing=scene.run.pass_through == "stop")
+
+
+def _check_radii(scene: Scene, chain: Chain) -> None:
+    r = chain.radii_mm
+    ratio = float(r.min() / r.max())
+    if not ratio >= MIN_RADIUS_RATIO:
+        key = "chain.radii_mm" if scene.chain.kind == "custom" else "chain.taper"
+        fits = ""
+        if scene.chain.kind == "simple" and scene.chain.taper > 0:
+            grains = 1 + int(math.log(MIN_RADIUS_RATIO) / math.log(1.0 - scene.chain.taper))
+            fits = f"; at q = {scene.chain.taper:g} at most {grains} grains fit"
+        raise SceneError(key, f"the radii span {r.max():.3g} mm to {r.min():.3g} mm (ratio {ratio:.2g}, below "
+                              f"{MIN_RADIUS_RATIO:g}): the masses ∝ r³ leave the range double precision keeps "
+                              f"meaningful{fits}")
+
+
+def refuse_if_costly(scene: Scene, problem: ChainProblem) -> None:
+    """SceneError naming run.max_steps when the estimated steps exceed it (cost.py; module docstring)."""
+    cost = estimate(problem)
+    if cost.steps <= problem.max_steps:
+        return
+    stepping = problem.stepping
+    if stepping == "fixed":
+        why = (f"the fixed step {problem.dt_us:.3g} µs is {problem.fraction:.3g} of the shortest contact time, "
+               f"{cost.limit}, and the first tail peak is expected after ≈ {cost.t_us:.3g} µs")
+    else:
+        why = (f"the adaptive step is {problem.fraction:.3g} of each active contact time, for ≈ {cost.t_us:.3g} µs "
+               f"over {problem.chain.grains} grains")
+    raise SceneError("run.max_steps", f"this run needs {cost.describe()}, more than run.max_steps = "
+                                      f"{problem.max_steps:.3g}: {why}; cheaper: {_cheaper(scene, problem)}")
+
+
+def _fits(scene: Scene, **changes) -> bool:
+    try:
+        trial = translate(scene.replace(**changes))
+    except SceneError:
+        return False
+    return estimate(trial).steps <= trial.max_steps
+
+
+def _cheaper(scene: Scene, problem: ChainProblem) -> str:
+    """What would bring the run within run.max_steps (the refusal's suggestion)."""
+    options = []
+    if problem.stepping == "fixed":
+        adaptive = translate(scene.replace(**{"run.stepping": "adaptive"}))
+        cost = estimate(adaptive)
+        if cost.steps <= problem.max_steps:
+            options.append(f'run.stepping = "adaptive" ({cost.describe()})')
+    c = scene.chain
+    if c.kind in ("simple", "decorated") and c.grains > 3:
+        sizes = list(range(3 if c.kind == "decorated" else 2, c.grains, 2 if c.kind == "decorated" else 1))
+        low, high = -1, len(sizes)  # bisection for the largest N that fits
+        while high - low > 1:
+            mid = (low + high) // 2
+            if _fits(scene, **{"chain.grains": sizes[mid]}):
+                low = mid
+            else:
+                high = mid
+        if low >= 0:
+            options.append(f"chain.grains ≤ {sizes[low]}")
+    if c.kind == "simple" and c.taper > 0:
+        low, high = 0.0, c.taper
+        if _fits(scene, **{"chain.taper": 0.0}):
+            for _ in range(30):
+                mid = 0.5 * (low + high)
+                if _fits(scene, **{"chain.taper": mid}):
+                    low = mid
+                else:
+                    high = mid
+            options.append(f"chain.taper ≤ {math.floor(low * 1000) / 1000:g}")
+    options.append("a larger run.contact_time_fraction or run.max_steps")
+    return ", or ".join(options)

@@ -7,10 +7,13 @@
 
 ``check(scene)`` and ``solve(scene, *, series, progress) -> Run`` are the
 interface every solver offers; ``solve_many(scenes)`` runs many chains at
-once through the batched kernel (batch.py), for sweeps. The orchestration is
-plain Python: translate the scene (problem.py), compile the kernel the
-problem needs (kernel.py), run it in chunks (progress, Ctrl-C safe) and
-refine the first-peak observables (observables.py).
+once through the batched kernel (batch.py), for sweeps; ``estimate(scene)``
+says what a run will cost (cost.py). The orchestration is plain Python:
+translate the scene (problem.py, which refuses runs above ``run.max_steps``),
+compile the kernel the problem needs (kernel.py), run it in chunks (progress,
+Ctrl-C safe, a stability survey between chunks: survey.py) and refine the
+first-peak observables (observables.py). ``run.stepping = "adaptive"`` runs
+the same kernel with a step that follows the active contacts (adaptive.py).
 
 Units inside: mm, µs, mg, kN, J; outputs say theirs in their names.
 """
@@ -26,17 +29,39 @@ from taperchain.model.run import Cost, Observables, Run, Series
 from taperchain.model.scene import Scene
 from taperchain.model.units import M_S_PER_MM_US
 
+from taperchain.errors import InstabilityError, SceneError
+
 from . import kernel as K
 from .batch import ChainSetup, prepare_kernel, solve_problems
+from .cost import MAX_RECORD_BYTES, Estimate
+from .cost import estimate as estimate_problem
 from .observables import first_peaks
 from .problem import ChainProblem, problem_of
 from .restitution import new_history
+from .timestep import contact_times_us
+from .survey import (RESOLVE_ENERGY, S_CROSS_AT, S_SIZE, Contacts, contact_name, crossed, survey,
+                     survey_verdict)
 
 log = logging.getLogger(__name__)
 
 NAME = "discrete"
-#: Steps per kernel call: long runs report progress between chunks.
+#: Steps per kernel call at most: long runs report progress and survey their state between chunks,
+#: every longest contact time (so that a crushed tail is seen within one, survey.py), and every
+#: CHUNK_GRAIN_STEPS grain-steps (≈ 0.1 s) at most, MIN_CHUNK_GRAIN_STEPS (≈ 1 ms) at least.
 CHUNK_STEPS = 2_000_000
+CHUNK_GRAIN_STEPS = 40_000_000
+MIN_CHUNK_GRAIN_STEPS = 400_000
+#: A lossless run whose energy error exceeds this is warned about (the step resolves the contacts poorly).
+ENERGY_WARNING = 1.0e-4
+
+
+def chunk_steps(problem: ChainProblem) -> int:
+    """Steps per kernel call (the chunking changes no number: the kernel carries its state across calls)."""
+    grains = max(problem.chain.grains, 1)
+    times = contact_times_us(problem.chain, problem.v0_mm_us, problem.exponent)
+    per_contact = int(times.max() / problem.dt_us) if times.size else CHUNK_STEPS
+    most = min(CHUNK_STEPS, CHUNK_GRAIN_STEPS // grains)
+    return max(1, min(most, max(per_contact, MIN_CHUNK_GRAIN_STEPS // grains)))
 
 
 def check(scene: Scene) -> None:
@@ -107,7 +132,37 @@ class KernelState:
 def solve(scene: Scene, *, series=(), progress=None) -> Run:
     """Integrate the scene's chain; ``series`` names the time series to record (outputs.series)."""
     start_wall = time.perf_counter()
-    return integrate(problem_of(scene), scene, series=series, progress=progress, start_wall=start_wall)
+    problem = problem_of(scene)
+    if problem.stepping == "adaptive":
+        from .adaptive import integrate_adaptive
+
+        return integrate_adaptive(problem, scene, series=series, progress=progress, start_wall=start_wall)
+    return integrate(problem, scene, series=series, progress=progress, start_wall=start_wall)
+
+
+def estimate(scene: Scene, *, series=()) -> Estimate:
+    """What running ``scene`` will cost (cost.py), recording ``series``."""
+    problem = problem_of(scene)
+    return estimate_problem(problem, recording=bool(series), record_columns=record_columns(problem, series))
+
+
+def record_columns(problem: ChainProblem, series) -> int:
+    """float64 columns a recorded row takes for ``series``."""
+    spec = kernel_spec(problem, tuple(series))
+    n = problem.chain.grains
+    return ((2 * n if spec.record == 2 else 1 if spec.record else 0) + (n + 1 if spec.record_forces else 0)
+            + (1 if spec.record_energy else 0))
+
+
+def _refuse_large_records(problem: ChainProblem, rows: int, columns: int) -> None:
+    size = 8.0 * rows * columns
+    if size > MAX_RECORD_BYTES:
+        raise SceneError("outputs.interval_us", f"recording {rows:.3g} rows of {columns} columns every "
+                                                f"{problem.interval_us:.3g} µs over {problem.duration_us:.4g} µs "
+                                                f"would take {size / 1024**3:.3g} GiB (> "
+                                                f"{MAX_RECORD_BYTES / 1024**3:g}): set a larger outputs.interval_us "
+                                                "or run.duration_us, fewer outputs.series, or "
+                                                'run.stepping = "adaptive"')
 
 
 def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, start_wall=None) -> Run:
@@ -119,6 +174,8 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
     grains = chain.grains
     rec_every = max(1, int(round(problem.interval_us / dt))) if series else nsteps + 1
     rows = nsteps // rec_every + 1
+    if series:
+        _refuse_large_records(problem, rows, record_columns(problem, series))
     rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, grains, rows)
 
     st = KernelState(problem)
@@ -139,15 +196,25 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
     done = 0
     kernel_s = 0.0
     interrupted = False
+    budget = min(nsteps, problem.max_steps)
+    per_call = chunk_steps(problem)
+    contacts = Contacts.of(chain, problem.exponent, ke_in)
+    check = np.zeros(S_SIZE)
+    crossing = None   # (t, contact) of the first crossing seen (run.pass_through = "warn")
     try:
-        while done < nsteps:
-            chunk = min(CHUNK_STEPS, nsteps - done)
+        while done < budget:
+            chunk = min(per_call, budget - done)
             start = time.perf_counter()
             last = step_fn(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, chunk,
                            rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, done)
             kernel_s += time.perf_counter() - start
             stopped = last < done + chunk
             done = last
+            survey(u, v, *contacts.args(), RESOLVE_ENERGY * ke_in, check)   # NaN, energy, resolution
+            survey_verdict(check, h_us=dt, t_us=done * dt, ke_in_J=ke_in, lossless=not problem.lossy,
+                           grains=grains, radii_mm=chain.radii_mm, stop_crossing=problem.stop_crossing)
+            if crossing is None and crossed(check):
+                crossing = (done * dt, int(check[S_CROSS_AT]))
             if progress is not None:
                 progress(done, nsteps)
             if stopped:
@@ -173,8 +240,27 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
                 grain_steps=done * grains)
     details = {"grains": grains, "integrator": problem.integrator,
                "ns_per_grain_step": 1e9 * kernel_s / max(done * grains, 1)}
-    return Run(NAME, scene, chain, observables, cost, recorded, details, interrupted,
-               tuple(first_peak_warnings(e_k, grains)))
+    warnings = first_peak_warnings(e_k, grains) + energy_warnings(energy_error)
+    if crossing is not None:
+        warnings.append(crossing_warning(*crossing, grains))
+    if done >= problem.max_steps and done < nsteps and e_k is None:
+        warnings.append(f"stopped at run.max_steps = {problem.max_steps} steps (t = {done * dt:.6g} µs) before "
+                        "the first peaks")
+    return Run(NAME, scene, chain, observables, cost, recorded, details, interrupted, tuple(warnings))
+
+
+def crossing_warning(t_us: float, contact: int, grains: int) -> str:
+    """run.pass_through = "warn": say where the chain stopped meaning anything."""
+    return (f"by t = {t_us:.6g} µs the centres of the {contact_name(contact, grains)} had passed each other "
+            "(overlap > R_i + R_i+1): the numbers after that mean nothing physical")
+
+
+def energy_warnings(energy_error) -> list[str]:
+    """A lossless run whose energy error exceeds ENERGY_WARNING is not a well-resolved one."""
+    if energy_error is not None and abs(energy_error) > ENERGY_WARNING:
+        return [f"energy error {energy_error:.2e} exceeds {ENERGY_WARNING:g}: the step resolves the contacts "
+                "poorly (lower run.contact_time_fraction)"]
+    return []
 
 
 #: A first peak this close to the detection threshold is not a clear pulse.
@@ -200,9 +286,12 @@ def force_columns(grains: int) -> tuple[str, ...]:
             + (f"F_{grains}_tailwall_kN",))
 
 
-def recorded_series(wanted, spec, chain, interval, rows, rec_u, rec_v, rec_f, rec_pe) -> dict:
-    """The ``wanted`` recorded arrays as named :class:`Series` in output units (head_velocity first)."""
-    t = interval * np.arange(rows)
+def recorded_series(wanted, spec, chain, interval, rows, rec_u, rec_v, rec_f, rec_pe, *, t_us=None) -> dict:
+    """The ``wanted`` recorded arrays as named :class:`Series` in output units (head_velocity first).
+
+    Row r is at ``interval``·r, or at ``t_us[r]`` when given (adaptive runs).
+    """
+    t = interval * np.arange(rows) if t_us is None else np.asarray(t_us, dtype=float)
     v = rec_v[:rows]
     n = chain.grains
     labels = [str(i + 1) for i in range(n)]
@@ -233,8 +322,16 @@ def solve_many(scenes) -> list[Run]:
     its share of the lane-rows the kernel swept.
     """
     start = time.perf_counter()
+    if any(s.run.stepping == "adaptive" for s in scenes):  # no batched adaptive kernel: one at a time
+        return [solve(s) for s in scenes]
     problems = [problem_of(s) for s in scenes]
     outcomes, timing = solve_problems(problems)
+    for scene, o in zip(scenes, outcomes):
+        values = [x for x in (o.E_K, o.F_out_kN, o.F_tail_net_kN) if x is not None]
+        if not all(np.isfinite(values)):
+            raise InstabilityError("a first-peak observable is not a finite number (batched kernel)",
+                                   t_us=o.steps * o.dt_us, where="the tail grain",
+                                   hint=f"run this point alone (taperchain run) to locate it: {scene.source}")
     count = max(len(problems), 1)
     wall = (time.perf_counter() - start) / count
     runs = []
@@ -251,15 +348,27 @@ def solve_many(scenes) -> list[Run]:
 
 def batch_key(scene: Scene) -> tuple:
     """Scenes with the same key can share a batch of :func:`solve_many` (same N and compiled kernel)."""
-    return ChainSetup.of(problem_of(scene)).group
+    problem = problem_of(scene)
+    if problem.stepping == "adaptive":
+        return ("adaptive", problem.chain.grains)
+    return ChainSetup.of(problem).group
 
 
 def cost_estimate(scene: Scene) -> float:
     """A cheap guess at a scene's work (grain-steps to its first peaks), for ordering batches."""
-    setup = ChainSetup.of(problem_of(scene))
+    problem = problem_of(scene)
+    if problem.stepping == "adaptive":
+        return estimate_problem(problem).grain_steps
+    setup = ChainSetup.of(problem)
     return setup.estimated_steps() * setup.grains
 
 
 def prepare(scene: Scene) -> None:
     """Compile (or load) the batched kernel a scene needs, e.g. before forking workers."""
-    prepare_kernel(ChainSetup.of(problem_of(scene)))
+    problem = problem_of(scene)
+    if problem.stepping == "adaptive":
+        from .adaptive import build_driver
+
+        build_driver(kernel_spec(problem))
+        return
+    prepare_kernel(ChainSetup.of(problem))

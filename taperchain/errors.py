@@ -11,3 +11,23 @@ class SceneError(ValueError):
 
 class UnavailableError(RuntimeError):
     """A requested capability cannot run on this machine (e.g. no dolfinx ≥ 0.9)."""
+
+
+class InstabilityError(RuntimeError):
+    """A run went numerically wrong (NaN, energy growth, a step that no longer resolves a contact).
+
+    Detected while it runs and reported instead of numbers: ``t_us`` is when it was seen, ``where``
+    the grain or contact, ``what`` what went wrong, ``hint`` what to change.
+    """
+
+    kind = "numerically unstable"
+
+    def __init__(self, what: str, *, t_us: float, where: str, hint: str = ""):
+        self.what, self.t_us, self.where, self.hint = what, t_us, where, hint
+        super().__init__(f"{self.kind} at t = {t_us:.6g} µs, {where}: {what}" + (f"; {hint}" if hint else ""))
+
+
+class BreakdownError(InstabilityError):
+    """The model stopped meaning anything (grains passed through each other); reported like an instability."""
+
+    kind = "the model breaks down"

@@ -180,6 +180,16 @@ class RunKeys:
                                        low=0.0, high=0.1, low_open=True, solvers=DISCRETE)
     integrator: str = key("verlet", "velocity Verlet (seed §1.3.5) or 4th-order symplectic",
                           choices=("verlet", "yoshida4"), solvers=DISCRETE)
+    stepping: str = key("fixed", "fixed: one step for the whole run, set by the shortest contact (the reference); "
+                        "adaptive: the step follows the active contacts (powers of two of the fixed step; "
+                        "strongly tapered chains, discrete/adaptive.py)", choices=("fixed", "adaptive"),
+                        solvers=DISCRETE)
+    pass_through: str = key("stop", "when two grains' centres pass each other (overlap > R_i + R_i+1: the overlap "
+                            "law means nothing beyond it): stop with an error, or warn and continue",
+                            choices=("stop", "warn"), solvers=DISCRETE)
+    max_steps: int = key(1_000_000_000, "refuse a run whose estimated step count is larger (the estimate, its "
+                         "reason and a cheaper choice are in the message); a run never takes more",
+                         low=1, solvers=DISCRETE)
 
 
 @dataclass(frozen=True)

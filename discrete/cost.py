@@ -1,0 +1,155 @@
+"""What a discrete run will cost, estimated before it starts.
+
+Steps = simulated time / time step. The simulated time of an ``auto``
+duration run is the time to the tail grain's first peaks, estimated as
+
+    T ≈ C_T · Σ_stages t_c(m*_s, a_s, v₀),                                  C_T = 0.5,
+
+the sum of the contact times (hertz.contact_time_us at the impact speed) of
+the collisions that pass the pulse on from grain to grain. A grain much
+lighter than both neighbours (mass < LIGHT × theirs: the interstitials of a
+decorated chain) passes it on quasi-statically: its two contacts act as one
+spring in series between the heavy neighbours,
+a_eq = (Σ a_c^(−1/(n−1)))^(−(n−1)), with the heavy pair's reduced mass.
+Measured against the real first-peak times (tests/discrete/test_cost.py,
+docs/hard_cases.md) the estimate is within 0.6–1.6× for lossless and lossy
+chains up to q = 0.2, decorated chains and n = 3 … 10, and 2–2.5× short for
+q = 0.3, where the pulse reaches the tail as noise and the first peak comes
+late (those runs are flagged, solver.first_peak_warnings).
+
+The fixed step runs T/dt steps. The adaptive one (adaptive.py) runs about
+C_A/fraction steps per stage of the pulse (each stage at its own contact
+time), C_A = 2.5 measured. Wall time = steps × grains × the kernel's ns per
+grain-step on this project's 2-core test machine (NS_PER_GRAIN_STEP; an
+order of magnitude, not a promise).
+
+Units: µs, mg, kN, s, bytes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from taperchain.model.chain import Chain
+from taperchain.model.hertz import contact_time_us
+
+from .timestep import contact_times_us
+
+#: T ≈ C_T × Σ stage contact times (measured 0.37–0.61 on ordinary chains; module docstring).
+TIME_FACTOR = 0.5
+#: A grain lighter than this fraction of both neighbours passes the pulse on quasi-statically.
+LIGHT = 0.1
+#: Adaptive steps per stage ≈ ADAPTIVE_STEPS_PER_STAGE / fraction (measured on q = 0.2 … 0.3 chains).
+ADAPTIVE_STEPS_PER_STAGE = 2.5
+#: Kernel time per grain-step (ns): Hertz / other closed forms, general pow; ×LOSSY_FACTOR with ω > 0,
+#: ×3 for yoshida4 (three force evaluations a step).
+NS_PER_GRAIN_STEP = {"closed": 3.0, "pow": 12.0}
+LOSSY_FACTOR = 2.0
+#: Recorded series above this many bytes are refused (outputs.interval_us).
+MAX_RECORD_BYTES = 2 * 1024**3
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A run's expected cost.
+
+    t_us the simulated time, steps and grain_steps, wall_s the kernel time, record_bytes the
+    recorded series; ``limit`` says what sets the (finest) step: which contact, its radii and
+    contact time.
+    """
+
+    t_us: float
+    steps: float
+    grain_steps: float
+    wall_s: float
+    record_bytes: float
+    limit: str
+
+    def describe(self) -> str:
+        return f"about {self.steps:.2g} steps (≈ {_duration(self.wall_s)})"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 60:
+        return f"{seconds:.2g} s"
+    if seconds < 3600:
+        return f"{seconds / 60:.2g} min"
+    if seconds < 86400 * 2:
+        return f"{seconds / 3600:.2g} h"
+    return f"{seconds / 86400:.2g} days"
+
+
+def stage_times_us(chain: Chain, speed_mm_us: float, exponent: float) -> np.ndarray:
+    """Contact time of each collision that passes the pulse on (light grains lumped; module docstring)."""
+    m = chain.masses_mg
+    a = chain.pair_strengths
+    n = len(m)
+    if n < 2:
+        return np.zeros(0)
+    light = np.zeros(n, dtype=bool)
+    light[1:-1] = (m[1:-1] < LIGHT * m[:-2]) & (m[1:-1] < LIGHT * m[2:])
+    heavy = np.flatnonzero(~light)
+    times = []
+    for left, right in zip(heavy[:-1], heavy[1:]):
+        springs = a[left:right]
+        a_eq = float(np.sum(springs ** (-1.0 / (exponent - 1.0))) ** (-(exponent - 1.0)))
+        reduced = m[left] * m[right] / (m[left] + m[right])
+        times.append(contact_time_us(reduced, a_eq, speed_mm_us, exponent))
+    return np.array(times)
+
+
+def first_peak_time_us(chain: Chain, speed_mm_us: float, exponent: float) -> float:
+    """The estimated time to the tail grain's first peaks (module docstring)."""
+    stages = stage_times_us(chain, speed_mm_us, exponent)
+    if stages.size == 0:
+        return 0.0
+    return TIME_FACTOR * float(stages.sum())
+
+
+def shortest_contact(chain: Chain, speed_mm_us: float, exponent: float) -> str:
+    """Which contact sets the fixed step: its grains, radii and contact time."""
+    times = contact_times_us(chain, speed_mm_us, exponent)
+    if times.size == 0:
+        return "no contact"
+    i = int(np.argmin(times))
+    n, r = chain.grains, chain.radii_mm
+    pairs = n - 1
+    if i < pairs:
+        what = f"the contact of grains {i + 1}–{i + 2} (radii {r[i]:.3g} and {r[i + 1]:.3g} mm)"
+    else:
+        walls = [end for end in ("head", "tail") if chain.wall_strength(end) > 0.0]
+        end = walls[i - pairs]
+        grain = 1 if end == "head" else n
+        what = f"the {end}-wall contact of grain {grain} (radius {r[grain - 1]:.3g} mm)"
+    return f"{what}, contact time {times[i]:.3g} µs"
+
+
+def ns_per_grain_step(exponent: float, *, lossy: bool, integrator: str) -> float:
+    closed = float(exponent) in (2.5, 2.0, 3.0)
+    ns = NS_PER_GRAIN_STEP["closed" if closed else "pow"]
+    return ns * (LOSSY_FACTOR if lossy else 1.0) * (3.0 if integrator == "yoshida4" else 1.0)
+
+
+def estimate(problem, *, recording: bool = False, record_columns: int = 0) -> Estimate:
+    """The cost of a :class:`~discrete.problem.ChainProblem` (fixed or adaptive)."""
+    chain, dt = problem.chain, problem.dt_us
+    if problem.stop_at_peaks or not recording:
+        t_peak = first_peak_time_us(chain, problem.v0_mm_us, problem.exponent)
+        t = min(problem.duration_us, t_peak) if t_peak > 0 else problem.duration_us
+    else:
+        t = problem.duration_us
+    if problem.stepping == "adaptive":
+        stages = max(chain.grains - 1, 1)
+        steps = min(ADAPTIVE_STEPS_PER_STAGE / problem.fraction * stages, t / dt)
+        rows = steps * problem.fraction * 20.0
+    else:
+        steps = t / dt
+        rows = (problem.steps // max(1, int(round(problem.interval_us / dt))) + 1) if recording else 0
+    grain_steps = steps * chain.grains
+    wall = grain_steps * 1e-9 * ns_per_grain_step(problem.exponent, lossy=problem.lossy,
+                                                  integrator=problem.integrator)
+    limit = shortest_contact(chain, problem.v0_mm_us, problem.exponent)
+    return Estimate(t_us=t, steps=float(math.ceil(steps)), grain_steps=grain_steps, wall_s=wall,
+                    record_bytes=8.0 * rows * max(record_columns, 1) if recording else 0.0, limit=limit)
