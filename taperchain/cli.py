@@ -4,8 +4,19 @@ Subcommands live in the modules named in :data:`COMMANDS`, imported only when
 used (so ``taperchain run`` never imports gmsh or pyvista). Each module has
 ``add_arguments(parser)`` and ``main(args) -> int``.
 
-Bad input (a :class:`~taperchain.errors.SceneError`) prints one line naming
-the key and exits with status 2, leaving no output behind.
+Every failure is one line on stderr, no traceback:
+
+- bad input (a :class:`~taperchain.errors.SceneError`, a malformed command
+  line, an ``--out`` that cannot be written, checked before any work starts
+  by :func:`taperchain.output.check_target`, a full disk) names the key, option
+  or file and exits with status 2, leaving no output behind;
+- a run that went numerically wrong or out of its model's meaning
+  (:class:`~taperchain.errors.InstabilityError`) says when and where, exit 3;
+- a capability missing on this machine (UnavailableError), exit 2;
+- Ctrl-C, exit 130.
+
+tests/test_bad_input.py runs the corpus of malformed scenes and command lines
+(tests/data/bad/) through every subcommand.
 """
 from __future__ import annotations
 
@@ -14,17 +25,31 @@ import importlib
 import logging
 import sys
 
-from .errors import SceneError, UnavailableError
+from .errors import InstabilityError, SceneError, UnavailableError
 
 COMMANDS = {
     "run": ("taperchain.commands.run", "run one scene (default: the built-in scene)"),
     "sweep": ("taperchain.commands.sweep", "parameter sweep over scene keys (resumable, parallel)"),
-    "figures": ("comparisons.figures", "regenerate the seed's figures (PNG + PDF + CSV)"),
+    "figures": ("taperchain.commands.figures", "regenerate the seed's figures (PNG + PDF + CSV)"),
     "accuracy": ("comparisons.accuracy", "accuracy versus wall time of every solver knob"),
-    "bench": ("taperchain.commands.bench", "speed benchmarks (ratios measured in one run)"),
+    "bench": ("taperchain.commands.bench", "speed benchmarks and the hard-case matrix (--hard-cases)"),
     "mesh": ("taperchain.commands.mesh", "gmsh model of a scene's chain (axisymmetric or 3-D)"),
-    "compare": ("comparisons.head_velocity", "head-particle velocity of two runs: RMS difference (seed Fig. 4.4)"),
+    "compare": ("taperchain.commands.compare", "head-particle velocity of two runs: RMS difference (seed Fig. 4.4)"),
 }
+#: What each subcommand's --out names (checked before the command runs); absent: no --out.
+OUTPUT_KIND = {"run": "dir", "sweep": "file", "figures": "dir", "accuracy": "dir", "bench": "dir", "mesh": "dir",
+               "compare": "dir"}
+
+
+class UsageError(Exception):
+    """A malformed command line (argparse's complaint), printed as one line."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (``taperchain: error: PROG: message``), exit 2."""
+
+    def error(self, message):
+        raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
 
 
 def add_scene_arguments(parser: argparse.ArgumentParser, *, scene_optional: bool = True) -> None:
@@ -38,7 +63,7 @@ def add_scene_arguments(parser: argparse.ArgumentParser, *, scene_optional: bool
 def build_parser(argv_command: str | None = None) -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="taperchain", description="Impulses in tapered granular chains: discrete Hertz chain, meshes, figures, accuracy studies.")
+    parser = Parser(prog="taperchain", description="Impulses in tapered granular chains: discrete Hertz chain, meshes, figures, accuracy studies.")
     parser.add_argument("--version", action="version", version=f"taperchain {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress and details")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -56,25 +81,46 @@ def main(argv: list[str] | None = None) -> int:
     if not argv:  # plain `taperchain` runs the built-in default scene
         argv = ["run"]
     command = next((a for a in argv if a in COMMANDS), None)
-    parser = build_parser(command)
-    args = parser.parse_args(argv)
+    try:
+        parser = build_parser(command)
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        return _fail(f"taperchain: error: {exc}", 2)
+    except SystemExit as exc:  # --help, --version
+        return int(exc.code or 0)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="taperchain: %(message)s")
     if args.command is None:
         parser.print_help()
         return 2
-    module = importlib.import_module(COMMANDS[args.command][0])
     try:
+        if getattr(args, "out", None) is not None and args.command in OUTPUT_KIND:
+            from .output import check_target
+
+            check_target(args.out, kind=OUTPUT_KIND[args.command])
+        module = importlib.import_module(COMMANDS[args.command][0])
         return int(module.main(args) or 0)
     except SceneError as exc:
-        print(f"taperchain: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(f"taperchain: error: {exc}", 2)
+    except UsageError as exc:
+        return _fail(f"taperchain: error: {exc}", 2)
+    except InstabilityError as exc:
+        return _fail(f"taperchain: error: {exc}", 3)
     except UnavailableError as exc:
-        print(f"taperchain: unavailable: {exc}", file=sys.stderr)
-        return 2
+        return _fail(f"taperchain: unavailable: {exc}", 2)
+    except MemoryError:
+        return _fail("taperchain: error: out of memory (a smaller chain, fewer outputs.series or a larger "
+                     "outputs.interval_us)", 2)
+    except OSError as exc:  # a file the command reads or writes: name it
+        where = exc.filename or "a file"
+        return _fail(f"taperchain: error: {where}: {exc.strerror or exc}", 2)
     except KeyboardInterrupt:
-        print("taperchain: interrupted", file=sys.stderr)
-        return 130
+        return _fail("taperchain: interrupted", 130)
+
+
+def _fail(line: str, code: int) -> int:
+    print(" ".join(line.split()), file=sys.stderr)  # one line, whatever the message held
+    return code
 
 
 if __name__ == "__main__":

@@ -1,7 +1,11 @@
-"""``taperchain bench``: speed benchmarks, reported as ratios measured in one run.
+"""``taperchain bench``: speed benchmarks, reported as ratios measured in one run, and the hard-case matrix.
 
 ``--part discrete`` (default): the discrete kernels against a C++
 transcription of the seed's program and scipy (discrete/bench.py).
+``--hard-cases``: every hard case of the discrete solver run or refused, with
+its measured figures, the adaptive step against the fixed one and the issue's
+targets (discrete/hard_cases.py; docs/hard_cases.md). ``--quick`` runs
+CI-sized versions. ``--out DIR`` also writes the report and its JSON there.
 """
 from __future__ import annotations
 
@@ -10,13 +14,28 @@ import json
 
 def add_arguments(parser) -> None:
     parser.add_argument("--part", choices=("discrete",), default="discrete", help="which solver to benchmark")
-    parser.add_argument("--quick", action="store_true", help="shorter runs, fewer repeats (a few seconds)")
+    parser.add_argument("--hard-cases", action="store_true",
+                        help="the hard-case matrix: each case run stably or refused with the reason")
+    parser.add_argument("--quick", action="store_true", help="shorter runs, fewer repeats, CI-sized hard cases")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON object")
+    parser.add_argument("--out", metavar="DIR", help="also write bench.txt and bench.json (or hard_cases.*) to DIR")
 
 
 def main(args) -> int:
-    from discrete.bench import format_report, run_bench
+    if args.hard_cases:
+        from discrete.hard_cases import format_report, hard_cases
 
-    result = run_bench(quick=args.quick)
-    print(json.dumps(result) if args.json else format_report(result))
+        result, stem = hard_cases(quick=args.quick), "hard_cases"
+    else:
+        from discrete.bench import format_report, run_bench
+
+        result, stem = run_bench(quick=args.quick), "bench"
+    text = format_report(result)
+    if args.out is not None:
+        from taperchain.output import atomic_write_text, staged_directory
+
+        with staged_directory(args.out) as stage:
+            atomic_write_text(stage / f"{stem}.txt", text)
+            atomic_write_text(stage / f"{stem}.json", json.dumps(result, indent=1, default=str) + "\n")
+    print(json.dumps(result, default=str) if args.json else text, end="" if not args.json else "\n")
     return 0

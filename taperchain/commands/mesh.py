@@ -31,6 +31,10 @@ def main(args) -> int:
     from meshes.sizing import MeshRequest, plan_mesh
 
     scene = load_scene(args.scene, args.overrides)
+    ignored = scene.keys_not_for("fem")
+    if ignored:
+        raise SceneError(ignored[0], "applies to the discrete solver only; a mesh is the fem solver's: remove it "
+                                     "from the scene")
     request = MeshRequest.of(scene)
     plan = plan_mesh(request)
     if args.study:

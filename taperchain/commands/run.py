@@ -13,6 +13,9 @@ from taperchain.progress import Progress
 
 log = logging.getLogger(__name__)
 
+#: Runs estimated to take longer than this say so on stderr before they start (TTY or not).
+LONG_RUN_S = 5.0
+
 
 def add_arguments(parser) -> None:
     from taperchain.cli import add_scene_arguments
@@ -29,6 +32,14 @@ def main(args) -> int:
     scene = load_scene(args.scene, args.overrides)
     module = solvers.check(scene)
     recording = args.out is not None
+    if hasattr(module, "estimate"):  # say up front what a long run will cost (refusals come from check)
+        cost = module.estimate(scene, series=scene.outputs.series if recording else ())
+        message = f"{cost.describe()} of {scene.chain.grains} grains ({scene.run.stepping} step); Ctrl-C keeps " \
+                  "the steps done"
+        if cost.wall_s > LONG_RUN_S:
+            print(f"taperchain: {message}", file=sys.stderr)
+        else:
+            log.info(message)
     progress = Progress("run")
     run = module.solve(scene, series=scene.outputs.series if recording else (), progress=progress)
     progress.close()

@@ -35,6 +35,8 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
+    if not args.grid:
+        raise SceneError("--grid", "a sweep needs at least one --grid KEY=VALUES axis (one scene: taperchain run)")
     axes = parse_grid(args.grid)
     base = load_scene(args.scene, args.overrides)
     if args.workers is not None and args.workers < 1:

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from taperchain.output import atomic_write_text, write_csv
+from taperchain.output import atomic_file, atomic_write_text, write_csv
 
 from .chain import Chain
 from .scene import Scene
@@ -147,7 +147,8 @@ class Run:
             arrays[f"{s.name}__t_us"] = s.t_us
             arrays[s.name] = s.values
             arrays[f"{s.name}__columns"] = np.array(s.columns)
-        np.savez_compressed(directory / "series.npz", **arrays)
+        with atomic_file(directory / "series.npz", "wb") as fh:
+            np.savez_compressed(fh, **arrays)
         atomic_write_text(directory / "summary.json", json.dumps(summary or self.summary(), indent=2) + "\n")
         atomic_write_text(directory / "scene.toml", self.scene.to_toml())
         return written + ["series.npz", "summary.json", "scene.toml"]

@@ -295,6 +295,8 @@ def coerce(path: str, value):
         if not _is_number(value):
             fail("must be a number" + (' or "auto"' if spec.auto else ""))
         value = float(value)
+        if not math.isfinite(value):
+            fail("must be a finite number" + (' or "auto"' if spec.auto else ""))
     elif base == "bool":
         if not isinstance(value, bool):
             fail("must be true or false" + (' or "auto"' if spec.auto else ""))
@@ -504,8 +506,14 @@ def load_scene(path: str | Path | None = None, overrides=()) -> Scene:
         source = str(path)
         if path.is_dir():
             raise SceneError("", f"{path}: is a directory, not a scene file")
+        if path.exists() and not path.is_file():
+            raise SceneError("", f"{path}: not a regular file (a device, FIFO or socket); a scene is a TOML file")
         try:
-            raw = tomllib.loads(path.read_text(encoding="utf-8"))
+            text = path.read_text(encoding="utf-8")
+            if not text.strip():
+                raise SceneError("", f"{path}: is empty; a scene file sets at least one key (no SCENE argument "
+                                     "runs the built-in default scene)")
+            raw = tomllib.loads(text)
         except FileNotFoundError:
             raise SceneError("", f"scene file not found: {path}") from None
         except PermissionError:
@@ -514,6 +522,8 @@ def load_scene(path: str | Path | None = None, overrides=()) -> Scene:
             raise SceneError("", f"{path}: not a text (UTF-8) file; a scene is TOML text") from None
         except tomllib.TOMLDecodeError as exc:
             raise SceneError("", f"{path}: not valid TOML: {exc}") from None
+        except OSError as exc:
+            raise SceneError("", f"{path}: cannot be read ({exc.strerror or exc})") from None
     for item in overrides:
         if "=" not in item:
             raise SceneError(item, "a --set takes section.key=value")

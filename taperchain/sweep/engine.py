@@ -171,9 +171,15 @@ def run_sweep(base, axes: list[tuple[str, list]], out_path: str | Path, *, worke
             "cwd": os.getcwd(), "versions": versions(), "points": len(plan.scenes), "columns": plan.columns[:-1],
             "axes": [{"key": k, "values": v} for k, v in axes], "seed_materials": seed_materials,
             "base_scene": plan.base.to_dict(), "base_source": plan.base.source, "complete": False}
-    atomic_write_text(sidecar, json.dumps(meta, indent=1, default=str) + "\n")
+    try:
+        atomic_write_text(sidecar, json.dumps(meta, indent=1, default=str) + "\n")
+    except OSError as exc:
+        raise SceneError("--out", f"cannot write {sidecar}: {exc.strerror or exc}") from None
 
-    done = _resume(plan, out)
+    try:
+        done = _resume(plan, out)
+    except OSError as exc:
+        raise SceneError("--out", f"cannot write {out}: {exc.strerror or exc}") from None
     todo = [i for i in range(len(plan.scenes)) if i not in done]
     jobs = _jobs(plan, todo)
     module = solvers.solver_of(plan.base)
@@ -190,7 +196,12 @@ def run_sweep(base, axes: list[tuple[str, list]], out_path: str | Path, *, worke
     try:
         def record(result):
             indices, runs = result
-            table.append([format_line(plan.row_values(i) + observable_cells(r)) for i, r in zip(indices, runs)])
+            try:
+                table.append([format_line(plan.row_values(i) + observable_cells(r)) for i, r in zip(indices, runs)])
+            except OSError as exc:
+                raise SceneError("--out", f"cannot append to {out}: {exc.strerror or exc}; the {len(done)} points "
+                                          "already in it are kept: free space and re-run the same command to "
+                                          "resume") from None
             for i, r in zip(indices, runs):
                 done[i] = True
                 stats["grain_steps"] += r.cost.grain_steps or 0
@@ -214,8 +225,16 @@ def run_sweep(base, axes: list[tuple[str, list]], out_path: str | Path, *, worke
 
     _, rows = read_table(out)
     by_point = {int(r[0]): r for r in rows}
+    missing = [i for i in range(len(plan.scenes)) if i not in by_point]
+    if missing:  # a line lost on the way (e.g. a disk that filled up): never a table with holes
+        raise SceneError("--out", f"{out} lacks {len(missing)} of its points (first: {missing[0]}) after the run; "
+                                  "re-run the same command to compute them")
     lines = [",".join(plan.columns) + "\n"] + [format_line(by_point[i]) + "\n" for i in range(len(plan.scenes))]
-    write_atomically(out, lines)
+    try:
+        write_atomically(out, lines)
+    except OSError as exc:
+        raise SceneError("--out", f"cannot rewrite {out} in grid order: {exc.strerror or exc}; its lines are "
+                                  "complete, re-run the same command to finish") from None
     wall = time.perf_counter() - started
     stats["lane_steps"] = int(round(stats["lane_steps"]))
     summary = {"points": len(plan.scenes), "ran": len(todo), "already_done": len(plan.scenes) - len(todo),

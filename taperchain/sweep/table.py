@@ -53,11 +53,16 @@ def _fsync_dir(path: Path) -> None:
 def write_atomically(path: Path, lines: list[str]) -> None:
     """Replace ``path`` by ``lines`` (written, fsync-ed, renamed into place)."""
     tmp = path.with_name(f".{path.name}.part")
-    with open(tmp, "w", newline="") as fh:
-        fh.writelines(lines)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w", newline="") as fh:
+            fh.writelines(lines)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if tmp.exists():
+            tmp.unlink()
+        raise
     _fsync_dir(path)
 
 
@@ -68,7 +73,12 @@ class Appender:
         self.fd = os.open(path, os.O_WRONLY | os.O_APPEND)
 
     def append(self, lines: list[str]) -> None:
-        os.write(self.fd, "".join(line + "\n" for line in lines).encode())
+        """Write all of ``lines`` (a short write is continued; a full disk raises OSError, never truncates
+        silently: a torn last line fails its CRC and is dropped on resume)."""
+        data = memoryview("".join(line + "\n" for line in lines).encode())
+        while data:
+            written = os.write(self.fd, data)
+            data = data[written:]
         os.fsync(self.fd)
 
     def close(self) -> None:
