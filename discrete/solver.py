@@ -141,9 +141,42 @@ def solve(scene: Scene, *, series=(), progress=None) -> Run:
 
 
 def estimate(scene: Scene, *, series=()) -> Estimate:
-    """What running ``scene`` will cost (cost.py), recording ``series``."""
+    """What running ``scene`` will cost (cost.py), recording ``series``; SceneError if the records would not
+    fit in memory (outputs.interval_us)."""
     problem = problem_of(scene)
+    series = tuple(dict.fromkeys(("head_velocity",) + tuple(series))) if series else ()
+    if series and problem.stepping == "fixed":
+        _, _, first = record_rows(problem)
+        _refuse_large_records(problem, first, record_columns(problem, series))
     return estimate_problem(problem, recording=bool(series), record_columns=record_columns(problem, series))
+
+
+def record_rows(problem: ChainProblem) -> tuple[int, int, int]:
+    """(steps between records, rows at most, rows allocated first) of a recording fixed-step run.
+
+    An auto-duration run ends at its first peaks, long before its cap: its records start at four
+    times the rows of the estimated time (cost.py) and double when the run needs more, so that
+    memory follows the run, not the cap.
+    """
+    rec_every = max(1, int(round(problem.interval_us / problem.dt_us)))
+    most = problem.steps // rec_every + 1
+    if not problem.stop_at_peaks:
+        return rec_every, most, most
+    expected = estimate_problem(problem).t_us / (rec_every * problem.dt_us)
+    return rec_every, most, int(min(most, max(1024, 4 * expected + 2)))
+
+
+def _grown(arrays, rows: int):
+    """The record arrays with ``rows`` rows, the old ones copied in (zero-size ones unchanged)."""
+    out = []
+    for a in arrays:
+        if a.shape[0] == 0:
+            out.append(a)
+            continue
+        b = np.zeros((rows,) + a.shape[1:])
+        b[:a.shape[0]] = a
+        out.append(b)
+    return out
 
 
 def record_columns(problem: ChainProblem, series) -> int:
@@ -172,10 +205,11 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
     chain, dt, nsteps = problem.chain, problem.dt_us, problem.steps
     spec = kernel_spec(problem, series)
     grains = chain.grains
-    rec_every = max(1, int(round(problem.interval_us / dt))) if series else nsteps + 1
-    rows = nsteps // rec_every + 1
     if series:
+        rec_every, most, rows = record_rows(problem)
         _refuse_large_records(problem, rows, record_columns(problem, series))
+    else:
+        rec_every, most, rows = nsteps + 1, 1, 1
     rec_u, rec_v, rec_f, rec_pe = K.empty_records(spec, grains, rows)
 
     st = KernelState(problem)
@@ -204,6 +238,10 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
     try:
         while done < budget:
             chunk = min(per_call, budget - done)
+            needed = (done + chunk) // rec_every + 1
+            if series and needed > rows:  # the records follow the run (record_rows)
+                rows = min(most, max(needed, 2 * rows))
+                rec_u, rec_v, rec_f, rec_pe = _grown((rec_u, rec_v, rec_f, rec_pe), rows)
             start = time.perf_counter()
             last = step_fn(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, dt, chunk,
                            rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, done)

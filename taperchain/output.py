@@ -56,9 +56,9 @@ def check_target(target: str | Path, *, kind: str = "dir", option: str = "--out"
     Creates nothing: the nearest existing ancestor must be a writable directory (a probe file is
     made there and removed at once), an existing target must be of the right kind.
     """
-    target = Path(target)
-    if str(target) == "":
+    if not str(target).strip():
         raise SceneError(option, "is empty: give a path")
+    target = Path(target)
     if target.exists():
         if kind == "dir" and not target.is_dir():
             raise SceneError(option, f"{target} exists and is not a directory")

@@ -7,6 +7,7 @@ import pytest
 
 from discrete.hardsphere import simple_lossless
 from discrete.solver import solve
+from taperchain.errors import BreakdownError
 from taperchain.model.scene import load_scene
 
 
@@ -42,11 +43,24 @@ def test_strong_taper_stays_below_the_hard_sphere_bound():
 
 
 def test_pulse_dispersed_into_noise_is_flagged():
-    # q = 0.3, N = 20: the pulse reaches the tail as noise (seed §2.3.1: "a single,
-    # well-defined pulse has been turned into low amplitude noise"); there is no clear
-    # first peak and the run says so instead of reporting a threshold artefact as E_K
-    r = solve(scene("chain.grains=20", "chain.taper=0.3", "run.duration_us=120"))
+    # q = 0.3, N = 13 (the longest q = 0.3 chain the model survives, see below): the pulse reaches
+    # the tail as noise (seed §2.3.1: "a single, well-defined pulse has been turned into low
+    # amplitude noise"); there is no clear first peak and the run says so instead of reporting a
+    # threshold artefact as E_K (measured E_K = 1.3e-6, threshold 1e-6)
+    r = solve(scene("chain.grains=13", "chain.taper=0.3"))
     assert r.observables.E_K is None or r.warnings
+
+
+def test_a_crushed_tail_is_reported_with_its_time_and_grain():
+    # q = 0.3, N = 20: the heavy head grain squeezes the tiny tail against the wall until the tail
+    # grain's centre passes the wall plane (overlap > R) at ≈ 24 µs, long before any first tail peak
+    # (the noise peak comes at 184 µs); beyond that the overlap law means nothing, and the run stops
+    with pytest.raises(BreakdownError) as info:
+        solve(scene("chain.grains=20", "chain.taper=0.3", "run.duration_us=120"))
+    assert "tail-wall contact of grain 20" in str(info.value) and 15 < info.value.t_us < 40
+    # run.pass_through = "warn" continues, and says from when the numbers mean nothing
+    r = solve(scene("chain.grains=20", "chain.taper=0.3", "run.duration_us=120", "run.pass_through=warn"))
+    assert any("passed each other" in w for w in r.warnings)
 
 
 def test_long_chain_forms_nesterenkos_solitary_wave():
