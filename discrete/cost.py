@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from taperchain.model.chain import Chain
-from taperchain.model.hertz import contact_time_us
+from taperchain.model.hertz import contact_time_us, peak_force_kN
 
 from .timestep import contact_times_us
 
@@ -153,3 +153,26 @@ def estimate(problem, *, recording: bool = False, record_columns: int = 0) -> Es
     limit = shortest_contact(chain, problem.v0_mm_us, problem.exponent)
     return Estimate(t_us=t, steps=float(math.ceil(steps)), grain_steps=grain_steps, wall_s=wall,
                     record_bytes=8.0 * rows * max(record_columns, 1) if recording else 0.0, limit=limit)
+
+
+#: Sweeps send chains whose crush ratio exceeds this through the single-chain solver, which watches for
+#: grains passing through each other (survey.py). Measured (docs/hard_cases.md): the smallest ratio at which
+#: grains did pass through each other is 1.85 (q = 0.3, N = 14); chains up to 19.7 did not.
+CRUSH_SCREEN = 0.5
+
+
+def crush_ratio(chain: Chain, speed_mm_us: float, exponent: float) -> float:
+    """Largest quasi-static overlap / (R_i + R_i+1) if every contact carried the head pair's peak force.
+
+    F = n·a₀·δ₀^(n−1) of the first collision at the impact speed; each contact c would then overlap
+    δ_c = (F/(n·a_c))^(1/(n−1)). A screen, not a verdict (the run itself says whether grains pass
+    through each other): the real overlaps are 0.1–0.5 of it where measured.
+    """
+    if chain.grains < 2:
+        return 0.0
+    m = chain.masses_mg
+    a = chain.pair_strengths
+    force = peak_force_kN(m[0] * m[1] / (m[0] + m[1]), float(a[0]), speed_mm_us, exponent)
+    overlap = (force / (exponent * a)) ** (1.0 / (exponent - 1.0))
+    r = chain.radii_mm
+    return float(np.max(overlap / (r[:-1] + r[1:])))

@@ -29,11 +29,11 @@ from taperchain.model.run import Cost, Observables, Run, Series
 from taperchain.model.scene import Scene
 from taperchain.model.units import M_S_PER_MM_US
 
-from taperchain.errors import InstabilityError, SceneError
+from taperchain.errors import BreakdownError, InstabilityError, SceneError
 
 from . import kernel as K
 from .batch import ChainSetup, prepare_kernel, solve_problems
-from .cost import MAX_RECORD_BYTES, Estimate
+from .cost import CRUSH_SCREEN, MAX_RECORD_BYTES, Estimate, crush_ratio
 from .cost import estimate as estimate_problem
 from .observables import first_peaks
 from .problem import ChainProblem, problem_of
@@ -360,8 +360,12 @@ def solve_many(scenes) -> list[Run]:
     its share of the lane-rows the kernel swept.
     """
     start = time.perf_counter()
-    if any(s.run.stepping == "adaptive" for s in scenes):  # no batched adaptive kernel: one at a time
-        return [solve(s) for s in scenes]
+    alone = [i for i, s in enumerate(scenes) if _alone(s)]
+    if alone:  # the batched kernel neither adapts its step nor watches for crushed chains (survey.py)
+        runs = dict(zip(alone, (_solve_alone(scenes[i]) for i in alone)))
+        rest = [i for i in range(len(scenes)) if i not in runs]
+        runs |= dict(zip(rest, solve_many([scenes[i] for i in rest]) if rest else []))
+        return [runs[i] for i in range(len(scenes))]
     problems = [problem_of(s) for s in scenes]
     outcomes, timing = solve_problems(problems)
     for scene, o in zip(scenes, outcomes):
@@ -384,11 +388,30 @@ def solve_many(scenes) -> list[Run]:
     return runs
 
 
+def _alone(scene: Scene) -> bool:
+    """Points a sweep solves one at a time: adaptive ones, and chains that may be crushed (cost.crush_ratio)."""
+    if scene.run.stepping == "adaptive":
+        return True
+    problem = problem_of(scene)
+    return crush_ratio(problem.chain, problem.v0_mm_us, problem.exponent) > CRUSH_SCREEN
+
+
+def _solve_alone(scene: Scene) -> Run:
+    """:func:`solve`; a chain that breaks down gives a Run without observables (empty cells in a sweep table)."""
+    try:
+        return solve(scene)
+    except BreakdownError as exc:
+        problem = problem_of(scene)
+        cost = Cost(steps=0, dt_us=problem.dt_us, kernel_s=0.0, wall_s=0.0, grain_steps=0)
+        return Run(NAME, scene, problem.chain, Observables(KE_in_J=problem.ke_in_J), cost, {},
+                   {"grains": problem.chain.grains, "lane_steps": 0.0}, False, (str(exc),))
+
+
 def batch_key(scene: Scene) -> tuple:
     """Scenes with the same key can share a batch of :func:`solve_many` (same N and compiled kernel)."""
     problem = problem_of(scene)
-    if problem.stepping == "adaptive":
-        return ("adaptive", problem.chain.grains)
+    if _alone(scene):
+        return ("alone", problem.chain.grains)
     return ChainSetup.of(problem).group
 
 

@@ -10,7 +10,7 @@ import pytest
 from discrete import hard_cases
 from discrete.cost import first_peak_time_us
 from discrete.problem import problem_of
-from discrete.solver import integrate, solve
+from discrete.solver import integrate, solve, solve_many
 from discrete.survey import ENERGY_TOLERANCE, S_SIZE, Contacts, survey, survey_verdict
 from taperchain.errors import BreakdownError, InstabilityError, SceneError
 from taperchain.model.scene import load_scene
@@ -107,6 +107,14 @@ def test_the_issue_case_with_the_adaptive_step_reports_its_crushed_tail_in_a_sec
     with pytest.raises(BreakdownError) as info:
         solve(scene("chain.grains=40", "chain.taper=0.3", "run.stepping=adaptive"))
     assert info.value.where == "tail-wall contact of grain 40" and info.value.t_us == pytest.approx(18.77, abs=0.1)
+
+
+def test_a_sweep_gives_a_crushed_chain_no_numbers():
+    # the batched kernel does not watch for crushed chains: a sweep solves those alone (cost.crush_ratio)
+    crushed, fine = scene("chain.grains=15", "chain.taper=0.3"), scene("chain.grains=8")
+    runs = solve_many([crushed, fine])
+    assert runs[0].observables.E_K is None and "breaks down" in runs[0].warnings[0]
+    assert runs[1].observables.E_K == pytest.approx(solve(fine).observables.E_K, abs=1e-12)
 
 
 # --------------------------------------------------------------------------
