@@ -56,7 +56,7 @@ from .problem import ChainProblem
 from .solver import (NAME, KernelState, crossing_warning, first_peak_warnings, kernel_spec, potential_energy_J,
                      recorded_series)
 from .survey import (ENERGY_TOLERANCE, RESOLVE_ENERGY, S_BAD, S_CROSS, S_CROSS_AT, S_KE, S_PE, S_SIZE, S_TAU,
-                     S_WORST, UNRESOLVED_STEPS, Contacts, crossing_message, survey, survey_verdict)
+                     S_WORST, UNRESOLVED_STEPS, Contacts, survey, survey_verdict)
 from .timestep import contact_times_us
 
 log = logging.getLogger(__name__)
@@ -100,7 +100,7 @@ def build_driver(spec: K.KernelSpec):
         """Up to ``max_chunks`` chunks; returns (chunks done, status).
 
         ``state`` (6,) = [t, level, h of the last chunk (0 before the first), t_end,
-        time and contact of the first crossing (−1: none)], updated.
+        time and contact of the first crossing seen (−1: none)], updated.
         Row c + 1 of the records is the state after chunk c (when it ran to its end).
         ``event_rows`` (3, 4): the chunk-log row of the chunk in which each first peak was seen.
         ``check``: the last survey (survey.py layout).

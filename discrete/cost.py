@@ -11,17 +11,19 @@ lighter than both neighbours (mass < LIGHT × theirs: the interstitials of a
 decorated chain) passes it on quasi-statically: its two contacts act as one
 spring in series between the heavy neighbours,
 a_eq = (Σ a_c^(−1/(n−1)))^(−(n−1)), with the heavy pair's reduced mass.
-Measured against the real first-peak times (tests/discrete/test_cost.py,
-docs/hard_cases.md) the estimate is within 0.6–1.6× for lossless and lossy
-chains up to q = 0.2, decorated chains and n = 3 … 10, and 2–2.5× short for
-q = 0.3, where the pulse reaches the tail as noise and the first peak comes
-late (those runs are flagged, solver.first_peak_warnings).
+Measured against the real first-peak times (``taperchain bench --hard-cases``,
+docs/hard_cases.md; tests/discrete/test_stepping_and_stability.py) the real
+time is 0.74–1.17 of the estimate on lossless and lossy, simple, reversed and
+decorated chains, q = 0 … 0.3, n = 2.5 … 10, N = 8 … 500. (Chains crushed
+before their first peak, survey.py, take longer: there the estimate is short
+by 2–2.5×, and the run stops at the crush anyway.)
 
 The fixed step runs T/dt steps. The adaptive one (adaptive.py) runs about
 C_A/fraction steps per stage of the pulse (each stage at its own contact
-time), C_A = 2.5 measured. Wall time = steps × grains × the kernel's ns per
-grain-step on this project's 2-core test machine (NS_PER_GRAIN_STEP; an
-order of magnitude, not a promise).
+time), C_A = 2.5 (measured: 0.34–1.5 of it). Wall time = steps × grains × the
+kernel's ns per grain-step on this project's 2-core test machine
+(NS_PER_GRAIN_STEP, measured 1.2–3 ns for Hertz: an order of magnitude, not a
+promise).
 
 Units: µs, mg, kN, s, bytes.
 """

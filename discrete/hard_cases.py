@@ -242,10 +242,38 @@ def target_rows(*, quick: bool = False) -> dict:
     return out
 
 
+ESTIMATE_SCENES = (
+    (), ("chain.grains=20", "chain.taper=0"), ("chain.grains=20", "chain.taper=0.2"), ("chain.grains=13", "chain.taper=0.3"),
+    ("chain.kind=decorated", "chain.grains=21", "chain.taper=0.05", "chain.interstitial=0.05"),
+    ("contact.exponent=10",), ("chain.grains=20", "chain.taper=0.1", "contact.restitution=0.1"),
+    ("impact.end=small", "chain.grains=8"), ("chain.grains=500", "chain.taper=0"),
+    ("chain.grains=20", "chain.taper=0.2", "run.stepping=adaptive"),
+    ("chain.grains=13", "chain.taper=0.3", "run.stepping=adaptive"),
+    ("chain.grains=25", "chain.taper=0.2", "run.stepping=adaptive"),
+)
+
+
+def estimate_accuracy(*, quick: bool = False) -> list[dict]:
+    """The up-front estimate (cost.py) against the run: simulated time to the first peak, steps, kernel time."""
+    from .cost import estimate
+
+    rows = []
+    for overrides in ESTIMATE_SCENES[:4] if quick else ESTIMATE_SCENES:
+        scene = load_scene(overrides=list(overrides))
+        guess = estimate(problem_of(scene))
+        warm_up(scene)
+        run = solve(scene)
+        rows.append({"scene": " ".join(overrides) or "default", "t_est_us": guess.t_us,
+                     "t_peak_us": run.observables.t_peak_us, "steps_est": guess.steps, "steps": run.cost.steps,
+                     "kernel_est_s": guess.wall_s, "kernel_s": run.cost.kernel_s})
+    return rows
+
+
 def hard_cases(*, quick: bool = False) -> dict:
     """Everything ``taperchain bench --hard-cases`` reports."""
     return {"quick": quick, "matrix": run_matrix(quick=quick), "size": size_independence(quick=quick),
-            "stepping": stepping_study(quick=quick), "targets": target_rows(quick=quick)}
+            "stepping": stepping_study(quick=quick), "targets": target_rows(quick=quick),
+            "estimate": estimate_accuracy(quick=quick)}
 
 
 def _g(x, spec=".3g") -> str:
@@ -281,6 +309,13 @@ def format_report(result: dict) -> str:
     for r in result["stepping"]:
         lines.append(f"| {r['scene']} | {r['stepping']} | 1/{1 / r['fraction']:.0f} | {r['steps']:.3g} | "
                      f"{r['wall_s']:.3g} | {r['dE_K']:.1e} | {r['dF_rel']:.1e} |")
+    if "estimate" in result:
+        lines += ["", "## The estimate against the run (cost.py)", "",
+                  "| scene | t estimated (µs) | t_peak (µs) | steps estimated | steps | kernel s estimated | kernel s |",
+                  "|---|---|---|---|---|---|---|"]
+        for r in result["estimate"]:
+            lines.append(f"| {r['scene']} | {r['t_est_us']:.4g} | {_g(r['t_peak_us'], '.4g')} | {r['steps_est']:.3g} | "
+                         f"{r['steps']:.3g} | {r['kernel_est_s']:.2g} | {r['kernel_s']:.2g} |")
     t = result["targets"]
     lines += ["", "## The issue's targets", ""]
     n40 = t["N40_adaptive"]

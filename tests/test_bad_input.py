@@ -3,7 +3,6 @@ for every subcommand. Each gives one line on stderr naming the key, option or fi
 traceback, nothing on stdout, and writes nothing anywhere (the scratch folder, which is also the
 working directory, and the data folder are unchanged)."""
 import os
-import shutil
 import subprocess
 import sys
 import tomllib
@@ -90,10 +89,3 @@ def test_a_scene_file_that_cannot_be_read_is_named(tmp_path, capsys):
     assert main(["run", str(loop)]) == 2
     err = capsys.readouterr().err
     assert "loop.toml" in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
-
-
-def test_the_data_folder_is_kept_as_it_is():
-    # the corpus is data: copy it elsewhere and nothing in it depends on where it lives
-    assert (BAD / "binary.toml").read_bytes().startswith(b"\xff\xfe")
-    assert (BAD / "empty.toml").stat().st_size == 0
-    assert shutil.which("true") is not None

@@ -32,6 +32,7 @@ def main(args) -> int:
     scene = load_scene(args.scene, args.overrides)
     module = solvers.check(scene)
     recording = args.out is not None
+    cost = None
     if hasattr(module, "estimate"):  # say up front what a long run will cost (refusals come from check)
         cost = module.estimate(scene, series=scene.outputs.series if recording else ())
         message = f"{cost.describe()} of {scene.chain.grains} grains ({scene.run.stepping} step); Ctrl-C keeps " \
@@ -44,6 +45,8 @@ def main(args) -> int:
     run = module.solve(scene, series=scene.outputs.series if recording else (), progress=progress)
     progress.close()
     summary = run.summary()
+    if cost is not None:
+        summary |= {"estimated_steps": cost.steps, "estimated_kernel_s": cost.wall_s}
     for warning in run.warnings:
         log.warning(warning)
     if recording:
