@@ -58,8 +58,7 @@ class Estimate:
     """A run's expected cost.
 
     t_us the simulated time, steps and grain_steps, wall_s the kernel time, record_bytes the
-    recorded series; ``limit`` says what sets the (finest) step: which contact, its radii and
-    contact time.
+    recorded series (:func:`shortest_contact` says what sets the step).
     """
 
     t_us: float
@@ -67,7 +66,6 @@ class Estimate:
     grain_steps: float
     wall_s: float
     record_bytes: float
-    limit: str
 
     def describe(self) -> str:
         return f"about {self.steps:.2g} steps (≈ {_duration(self.wall_s)})"
@@ -93,13 +91,14 @@ def stage_times_us(chain: Chain, speed_mm_us: float, exponent: float) -> np.ndar
     light = np.zeros(n, dtype=bool)
     light[1:-1] = (m[1:-1] < LIGHT * m[:-2]) & (m[1:-1] < LIGHT * m[2:])
     heavy = np.flatnonzero(~light)
-    times = []
-    for left, right in zip(heavy[:-1], heavy[1:]):
-        springs = a[left:right]
-        a_eq = float(np.sum(springs ** (-1.0 / (exponent - 1.0))) ** (-(exponent - 1.0)))
-        reduced = m[left] * m[right] / (m[left] + m[right])
-        times.append(contact_time_us(reduced, a_eq, speed_mm_us, exponent))
-    return np.array(times)
+    left, right = heavy[:-1], heavy[1:]
+    if light.any():   # springs in series between heavy neighbours
+        compliance = np.concatenate(([0.0], np.cumsum(a ** (-1.0 / (exponent - 1.0)))))
+        a_eq = (compliance[right] - compliance[left]) ** (-(exponent - 1.0))
+    else:
+        a_eq = a
+    reduced = m[left] * m[right] / (m[left] + m[right])
+    return np.asarray(contact_time_us(reduced, a_eq, speed_mm_us, exponent))
 
 
 def first_peak_time_us(chain: Chain, speed_mm_us: float, exponent: float) -> float:
@@ -152,9 +151,8 @@ def estimate(problem, *, recording: bool = False, record_columns: int = 0) -> Es
     grain_steps = steps * chain.grains
     wall = grain_steps * 1e-9 * ns_per_grain_step(problem.exponent, lossy=problem.lossy,
                                                   integrator=problem.integrator)
-    limit = shortest_contact(chain, problem.v0_mm_us, problem.exponent)
     return Estimate(t_us=t, steps=float(math.ceil(steps)), grain_steps=grain_steps, wall_s=wall,
-                    record_bytes=8.0 * rows * max(record_columns, 1) if recording else 0.0, limit=limit)
+                    record_bytes=8.0 * rows * max(record_columns, 1) if recording else 0.0)
 
 
 #: Sweeps send chains whose crush ratio exceeds this through the single-chain solver, which watches for

@@ -26,13 +26,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 from taperchain.errors import SceneError
 from taperchain.model.chain import Chain
 from taperchain.model.scene import SERIES_DISCRETE, Scene, chain_of
 from taperchain.model.units import mm_us
 
-from .cost import estimate
+from .cost import estimate, shortest_contact
 from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
 
 #: With ``run.duration_us = "auto"`` a run gives up on the first peaks after
@@ -106,8 +107,12 @@ def check(scene: Scene) -> None:
                                                 "row's time); remove the key")
 
 
+@lru_cache(maxsize=4096)
 def problem_of(scene: Scene) -> ChainProblem:
-    """The scene as a :class:`ChainProblem` (checked; every auto resolved; refused when too costly)."""
+    """The scene as a :class:`ChainProblem` (checked; every auto resolved; refused when too costly).
+
+    Cached per scene (scenes and problems are frozen): a sweep asks for each point's several times.
+    """
     problem = translate(scene)
     refuse_if_costly(scene, problem)
     return problem
@@ -167,8 +172,9 @@ def refuse_if_costly(scene: Scene, problem: ChainProblem) -> None:
         return
     stepping = problem.stepping
     if stepping == "fixed":
+        limit = shortest_contact(problem.chain, problem.v0_mm_us, problem.exponent)
         why = (f"the fixed step {problem.dt_us:.3g} µs is {problem.fraction:.3g} of the shortest contact time, "
-               f"{cost.limit}, and the first tail peak is expected after ≈ {cost.t_us:.3g} µs")
+               f"{limit}, and the first tail peak is expected after ≈ {cost.t_us:.3g} µs")
     else:
         why = (f"the adaptive step is {problem.fraction:.3g} of each active contact time, for ≈ {cost.t_us:.3g} µs "
                f"over {problem.chain.grains} grains")
