@@ -242,6 +242,36 @@ def target_rows(*, quick: bool = False) -> dict:
     return out
 
 
+#: (taper, first N, step) of the crush-boundary scan.
+CRUSH_SCAN = ((0.3, 12, 1), (0.25, 15, 1), (0.2, 25, 1), (0.15, 26, 2), (0.1, 30, 5), (0.08, 40, 10))
+
+
+def crush_boundary(*, quick: bool = False) -> list[dict]:
+    """For each taper, the longest chain scanned whose grains stay apart and the first that is crushed
+    (adaptive step; survey.py), with the crush screen of sweeps (cost.crush_ratio) at both."""
+    from .cost import crush_ratio
+    from .problem import translate
+
+    rows = []
+    for taper, first, step in CRUSH_SCAN[:1] if quick else CRUSH_SCAN:
+        last_ok = None
+        for grains in range(first, 100_000, step):
+            scene = load_scene(overrides=[f"chain.grains={grains}", f"chain.taper={taper}", "run.stepping=adaptive"])
+            p = translate(scene)
+            ratio = crush_ratio(p.chain, p.v0_mm_us, p.exponent)
+            try:
+                solve(scene)
+            except InstabilityError as exc:
+                rows.append({"taper": taper, "last_ok": last_ok, "crushed": grains, "t_us": exc.t_us,
+                             "where": exc.where, "ratio_crushed": ratio,
+                             "ratio_ok": None if last_ok is None else last_ok[1]})
+                break
+            last_ok = (grains, ratio)
+    for r in rows:
+        r["last_ok"] = None if r["last_ok"] is None else r["last_ok"][0]
+    return rows
+
+
 ESTIMATE_SCENES = (
     (), ("chain.grains=20", "chain.taper=0"), ("chain.grains=20", "chain.taper=0.2"), ("chain.grains=13", "chain.taper=0.3"),
     ("chain.kind=decorated", "chain.grains=21", "chain.taper=0.05", "chain.interstitial=0.05"),
@@ -273,7 +303,7 @@ def hard_cases(*, quick: bool = False) -> dict:
     """Everything ``taperchain bench --hard-cases`` reports."""
     return {"quick": quick, "matrix": run_matrix(quick=quick), "size": size_independence(quick=quick),
             "stepping": stepping_study(quick=quick), "targets": target_rows(quick=quick),
-            "estimate": estimate_accuracy(quick=quick)}
+            "estimate": estimate_accuracy(quick=quick), "crush": crush_boundary(quick=quick)}
 
 
 def _g(x, spec=".3g") -> str:
@@ -316,6 +346,13 @@ def format_report(result: dict) -> str:
         for r in result["estimate"]:
             lines.append(f"| {r['scene']} | {r['t_est_us']:.4g} | {_g(r['t_peak_us'], '.4g')} | {r['steps_est']:.3g} | "
                          f"{r['steps']:.3g} | {r['kernel_est_s']:.2g} | {r['kernel_s']:.2g} |")
+    if "crush" in result:
+        lines += ["", "## Where tapered tails are crushed (adaptive step; survey.py)", "",
+                  "| q | longest chain scanned that holds | first crushed | at t (µs) | where | crush_ratio held / crushed |",
+                  "|---|---|---|---|---|---|"]
+        for r in result["crush"]:
+            lines.append(f"| {r['taper']:g} | {r['last_ok']} | {r['crushed']} | {r['t_us']:.4g} | {r['where']} | "
+                         f"{_g(r['ratio_ok'])} / {r['ratio_crushed']:.3g} |")
     t = result["targets"]
     lines += ["", "## The issue's targets", ""]
     n40 = t["N40_adaptive"]

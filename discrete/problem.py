@@ -33,7 +33,7 @@ from taperchain.model.chain import Chain
 from taperchain.model.scene import SERIES_DISCRETE, Scene, chain_of
 from taperchain.model.units import mm_us
 
-from .cost import estimate, shortest_contact
+from .cost import crush_ratio, estimate, shortest_contact
 from .timestep import auto_timestep_us, contact_times_us, stability_limit_us
 
 #: With ``run.duration_us = "auto"`` a run gives up on the first peaks after
@@ -178,8 +178,13 @@ def refuse_if_costly(scene: Scene, problem: ChainProblem) -> None:
     else:
         why = (f"the adaptive step is {problem.fraction:.3g} of each active contact time, for ≈ {cost.t_us:.3g} µs "
                f"over {problem.chain.grains} grains")
+    crush = crush_ratio(problem.chain, problem.v0_mm_us, problem.exponent)
+    warning = ""
+    if crush > 1.0:
+        warning = (f"; note: the head's peak force would overlap its smallest contacts by {crush:.2g}× their radii "
+                   "(measured: tails were crushed from 1.85× on, none held above 20×; docs/hard_cases.md)")
     raise SceneError("run.max_steps", f"this run needs {cost.describe()}, more than run.max_steps = "
-                                      f"{problem.max_steps:.3g}: {why}; cheaper: {_cheaper(scene, problem)}")
+                                      f"{problem.max_steps:.3g}: {why}; cheaper: {_cheaper(scene, problem)}{warning}")
 
 
 def _fits(scene: Scene, **changes) -> bool:
@@ -197,7 +202,8 @@ def _cheaper(scene: Scene, problem: ChainProblem) -> str:
         adaptive = translate(scene.replace(**{"run.stepping": "adaptive"}))
         cost = estimate(adaptive)
         if cost.steps <= problem.max_steps:
-            options.append(f'run.stepping = "adaptive" ({cost.describe()})')
+            options.append(f'run.stepping = "adaptive" ({cost.describe()}, unless the tail is crushed first: '
+                           "it stops and says so)")
     c = scene.chain
     if c.kind in ("simple", "decorated") and c.grains > 3:
         sizes = list(range(3 if c.kind == "decorated" else 2, c.grains, 2 if c.kind == "decorated" else 1))
