@@ -242,6 +242,43 @@ def target_rows(*, quick: bool = False) -> dict:
     return out
 
 
+def survey_cost(*, quick: bool = False) -> list[dict]:
+    """What the stability survey (survey.py) costs the fixed-step solver: µs per survey of a state in mid-run,
+    the steps between surveys (solver.chunk_steps) and the share of the kernel time that makes."""
+    import numpy as np
+
+    from . import kernel as K
+    from .solver import KernelState, chunk_steps, kernel_spec
+    from .survey import S_SIZE, Contacts, survey
+
+    cases = ((("chain.grains=13", "chain.taper=0.3"), 20_000), (("chain.grains=20", "chain.taper=0.2"), 200_000),
+             (("chain.grains=2000" if quick else "chain.grains=10000", "chain.taper=0"), 200_000))
+    rows = []
+    for overrides, steps in cases:
+        problem = problem_of(load_scene(overrides=list(overrides)))
+        st = KernelState(problem)
+        spec = kernel_spec(problem)
+        integrate, accelerations = K.build_kernel(spec)
+        accelerations(st.u, st.acc, *st.contacts(), st.forces)
+        records = K.empty_records(spec, problem.chain.grains, 1)
+        integrate(st.u, st.v, st.acc, *st.contacts(), problem.dt_us, 0, steps + 1, *records, st.forces, st.events, 0)
+        start = time.perf_counter()
+        integrate(st.u, st.v, st.acc, *st.contacts(), problem.dt_us, steps, steps + 1, *records, st.forces,
+                  st.events, 0)
+        per_step = (time.perf_counter() - start) / steps
+        contacts = Contacts.of(problem.chain, problem.exponent, problem.ke_in_J)
+        out = np.zeros(S_SIZE)
+        survey(st.u, st.v, *contacts.args(), 0.0, out)
+        start = time.perf_counter()
+        for _ in range(100):
+            survey(st.u, st.v, *contacts.args(), 0.0, out)
+        per_survey = (time.perf_counter() - start) / 100
+        chunk = chunk_steps(problem)
+        rows.append({"scene": " ".join(overrides), "survey_us": 1e6 * per_survey, "steps_per_survey": chunk,
+                     "kernel_step_us": 1e6 * per_step, "share": per_survey / (chunk * per_step)})
+    return rows
+
+
 #: (taper, first N, step) of the crush-boundary scan.
 CRUSH_SCAN = ((0.3, 12, 1), (0.25, 15, 1), (0.2, 25, 1), (0.15, 26, 2), (0.1, 30, 5), (0.08, 40, 10))
 
@@ -303,7 +340,8 @@ def hard_cases(*, quick: bool = False) -> dict:
     """Everything ``taperchain bench --hard-cases`` reports."""
     return {"quick": quick, "matrix": run_matrix(quick=quick), "size": size_independence(quick=quick),
             "stepping": stepping_study(quick=quick), "targets": target_rows(quick=quick),
-            "estimate": estimate_accuracy(quick=quick), "crush": crush_boundary(quick=quick)}
+            "estimate": estimate_accuracy(quick=quick), "crush": crush_boundary(quick=quick),
+            "survey": survey_cost(quick=quick)}
 
 
 def _g(x, spec=".3g") -> str:
@@ -346,6 +384,13 @@ def format_report(result: dict) -> str:
         for r in result["estimate"]:
             lines.append(f"| {r['scene']} | {r['t_est_us']:.4g} | {_g(r['t_peak_us'], '.4g')} | {r['steps_est']:.3g} | "
                          f"{r['steps']:.3g} | {r['kernel_est_s']:.2g} | {r['kernel_s']:.2g} |")
+    if "survey" in result:
+        lines += ["", "## What the stability survey costs the fixed step (survey.py)", "",
+                  "| scene | µs per survey | steps between surveys | µs per kernel step | share of the kernel time |",
+                  "|---|---|---|---|---|"]
+        for r in result["survey"]:
+            lines.append(f"| {r['scene']} | {r['survey_us']:.3g} | {r['steps_per_survey']} | {r['kernel_step_us']:.3g} | "
+                         f"{r['share']:.1e} |")
     if "crush" in result:
         lines += ["", "## Where tapered tails are crushed (adaptive step; survey.py)", "",
                   "| q | longest chain scanned that holds | first crushed | at t (µs) | where | crush_ratio held / crushed |",

@@ -35,10 +35,10 @@ is crushed between the heavy head and the wall (q = 0.3 from N = 15, q = 0.25
 from N = 20; docs/hard_cases.md).
 
 Cost: one pass over the N grains and N + 1 contacts with one ``pow`` per
-active contact (measured 1.3 µs at N = 13, 2.8 µs at N = 20, 140–160 µs at
-N = 10 000, i.e. the time of ~9 kernel steps). The fixed-step solver calls it
-once per chunk (one longest contact time, solver.chunk_steps): 3e-4 of the
-kernel time at N = 13–20, 0.5 % at N = 10 000. The adaptive stepper calls it
+active contact. The fixed-step solver calls it once per chunk (about one
+longest contact time, solver.chunk_steps): measured 1.5 µs every 1.1e5 steps
+at N = 13 and 20 (3–4e-4 of the kernel time), 41 µs every 1723 steps at
+N = 10 000 (1.3e-3; ``survey_cost`` in hard_cases.py). The adaptive stepper calls it
 every 1/(20·fraction) steps, to choose its step: with its chunk loop that adds
 25–40 % per step (2.8 against 2.2 ns per grain-step at N = 25, q = 0.2).
 
