@@ -53,8 +53,9 @@ from taperchain.model.run import Cost, Observables, Run
 from . import kernel as K
 from .observables import brackets
 from .problem import ChainProblem
+from .cost import estimate
 from .solver import (NAME, KernelState, crossing_warning, first_peak_warnings, kernel_spec, potential_energy_J,
-                     recorded_series)
+                     progress_total, recorded_series)
 from .survey import (ENERGY_TOLERANCE, RESOLVE_ENERGY, S_BAD, S_CROSS, S_CROSS_AT, S_KE, S_PE, S_SIZE, S_TAU,
                      S_WORST, UNRESOLVED_STEPS, Contacts, survey, survey_verdict)
 from .timestep import contact_times_us
@@ -195,21 +196,24 @@ def integrate_adaptive(problem: ChainProblem, scene, *, series=(), progress=None
         first[0][0], first[1][0] = u, v
     blocks = [(first, np.zeros((0, 4)))]
     block_chunks = max(1, BLOCK_GRAIN_STEPS // (per_chunk * max(grains, 1)))
+    expected_us = estimate(problem).t_us if problem.stop_at_peaks else problem.duration_us
     steps, kernel_s, status = 0, 0.0, RUNNING
     interrupted = budget_hit = False
     try:
         while status == RUNNING:
-            records = K.empty_records(spec, grains, block_chunks + 1)
-            chunk_log = np.zeros((block_chunks, 4))
+            chunks = max(1, min(block_chunks, -(-(problem.max_steps - steps) // per_chunk)))  # the step budget
+            records = K.empty_records(spec, grains, chunks + 1)
+            chunk_log = np.zeros((chunks, 4))
             start = time.perf_counter()
-            done, status = call(block_chunks, records, chunk_log)
+            done, status = call(chunks, records, chunk_log)
             kernel_s += time.perf_counter() - start
             blocks.append((records, chunk_log[:done].copy()))
             steps += int(chunk_log[:done, L_STEPS].sum())
             if status == UNSTABLE:
                 _raise(check, state, problem, ke_in)
-            if progress is not None:
-                progress(float(f"{state[0]:.6g}"), float(f"{problem.duration_us:.6g}"))
+            if progress is not None:   # in µs of simulated time
+                t_now = float(f"{state[0]:.6g}")
+                progress(t_now, float(f"{progress_total(t_now, problem.duration_us, expected_us):.6g}"))
             if status == RUNNING and steps >= problem.max_steps:
                 budget_hit = True
                 break

@@ -232,6 +232,7 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
     interrupted = False
     budget = min(nsteps, problem.max_steps)
     per_call = chunk_steps(problem)
+    expected = estimate_problem(problem).steps if problem.stop_at_peaks else nsteps
     contacts = Contacts.of(chain, problem.exponent, ke_in)
     check = np.zeros(S_SIZE)
     crossing = None   # (t, contact) of the first crossing seen (run.pass_through = "warn")
@@ -254,7 +255,7 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
             if crossing is None and crossed(check):
                 crossing = (done * dt, int(check[S_CROSS_AT]))
             if progress is not None:
-                progress(done, nsteps)
+                progress(done, progress_total(done, nsteps, expected))
             if stopped:
                 break
     except KeyboardInterrupt:  # keep the finished steps: the caller writes them
@@ -291,6 +292,12 @@ def crossing_warning(t_us: float, contact: int, grains: int) -> str:
     """run.pass_through = "warn": say where the chain stopped meaning anything."""
     return (f"by t = {t_us:.6g} µs the centres of the {contact_name(contact, grains)} had passed each other "
             "(overlap > R_i + R_i+1): the numbers after that mean nothing physical")
+
+
+def progress_total(done: float, most: float, expected: float) -> float:
+    """The total a progress bar shows: the estimate (cost.py) of a run that stops at its first peaks rather
+    than its duration cap, stretched once the run outgrows it (never past ``most``)."""
+    return min(most, max(expected, 1.25 * done))
 
 
 def energy_warnings(energy_error) -> list[str]:
