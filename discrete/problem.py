@@ -17,12 +17,20 @@ arrays. The translation resolves every ``auto``:
   ``contact.damping`` per contact (contact_law.py), and whether a contact
   beyond the nearest neighbour could close (gaps.py: only then is it watched).
 
+It also refuses, up front and with the reason, what cannot run well: radii
+spanning more than MIN_RADIUS_RATIO (the masses, ∝ r³, leave the range where
+double precision holds a chain), and any run whose estimated step count
+(cost.py) exceeds ``run.max_steps``: the message says which contact sets the
+step, its size and contact time, the estimated steps and time, and what
+would be cheap (``run.stepping = "adaptive"``, fewer grains, a smaller taper).
+
 Units: mm, µs, mg, kN.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -32,6 +40,7 @@ from taperchain.model.scene import DAMPING_COEFFICIENT, SERIES_DISCRETE, Scene, 
 from taperchain.model.units import mm_us
 
 from . import gaps
+from .cost import crush_ratio, estimate, shortest_contact
 from .preload import contact_strengths, preloaded, static_overlap_mm
 from .timestep import auto_timestep_us, cascade_speeds, contact_times_us, stability_limit_us
 
@@ -42,6 +51,9 @@ AUTO_DURATION_CONTACTS_PER_GRAIN = 40.0
 AUTO_INTERVAL_CONTACT_FRACTION = 0.05
 #: A dashpot must relax no faster than over this many time steps (else it is refused).
 DASHPOT_STEPS = 10.0
+#: Radii may span at most this ratio (smallest / largest): below it masses ∝ r³ fall under 1e-90 of
+#: the head's and accelerations, steps and energies leave the range double precision keeps meaningful.
+MIN_RADIUS_RATIO = 1.0e-30
 
 
 @dataclass(frozen=True)
@@ -67,6 +79,10 @@ class ChainProblem:
     dashpots : (N+1,) each contact's dashpot coefficient in the kernels' history order (pairs, head
         wall, tail wall): (n − 1)·k·A for Kuwabara–Kono, γ for linear; None undamped.
     watch_gaps : whether a contact beyond the nearest neighbour could close (gaps.may_close).
+    stepping : "fixed" (dt_us throughout) or "adaptive" (powers of two of dt_us, adaptive.py).
+    fraction : run.contact_time_fraction (the adaptive step's fraction of the active contact time).
+    max_steps : the run's step budget (run.max_steps).
+    stop_crossing : stop when grains pass through each other (run.pass_through = "stop", survey.py).
     """
 
     chain: Chain
@@ -87,6 +103,10 @@ class ChainProblem:
     damping: str = "none"
     dashpots: np.ndarray | None = None
     watch_gaps: bool = False
+    stepping: str = "fixed"
+    fraction: float = 1.0 / 1500.0
+    max_steps: int = 1_000_000_000
+    stop_crossing: bool = True
 
     @property
     def lossy(self) -> bool:
@@ -126,12 +146,32 @@ def check(scene: Scene) -> None:
         raise SceneError("walls.preload_kN", "cannot be combined with contact.restitution > 0: Walton–Braun's "
                                              "(1 − ω)·F jumps by ω·F0 at every turn of a preloaded contact, however "
                                              "small the pulse; use contact.damping")
+    if scene.run.stepping == "adaptive":
+        for path, on in (("walls.preload_kN", scene.walls.preload_kN > 0), ("contact.damping", c.damping != "none")):
+            if on:
+                raise SceneError(path, 'is not available with run.stepping = "adaptive" yet; use the fixed step')
+    if scene.run.stepping == "adaptive" and "outputs.interval_us" in scene.explicit:
+        raise SceneError("outputs.interval_us", 'not used with run.stepping = "adaptive": its series are sampled '
+                                                "every 1/20 of the shortest active contact time (t_us gives each "
+                                                "row's time); remove the key")
 
 
+@lru_cache(maxsize=4096)
 def problem_of(scene: Scene) -> ChainProblem:
-    """The scene as a :class:`ChainProblem` (checked; every auto resolved)."""
+    """The scene as a :class:`ChainProblem` (checked; every auto resolved; refused when too costly).
+
+    Cached per scene (scenes and problems are frozen): a sweep asks for each point's several times.
+    """
+    problem = translate(scene)
+    refuse_if_costly(scene, problem)
+    return problem
+
+
+def translate(scene: Scene) -> ChainProblem:
+    """The scene as a :class:`ChainProblem`, without the cost check."""
     check(scene)
     chain = chain_of(scene)
+    _check_radii(scene, chain)
     n = scene.contact.exponent
     v0 = mm_us(scene.impact.velocity_m_s)
     f0 = scene.walls.preload_kN
@@ -163,11 +203,14 @@ def problem_of(scene: Scene) -> ChainProblem:
         features |= {"damping": scene.contact.damping,
                      "dashpots": _dashpots(scene, chain, float(n), v0, dt, f0)}
     ke_in = 0.5 * chain.masses_mg[0] * v0**2
-    watch = gaps.may_close(chain, float(n), ke_in + features.get("static_energy_J", 0.0))
+    # watched only where a gap could close, and only when a breakdown stops the run (run.pass_through)
+    watch = scene.run.pass_through == "stop" and gaps.may_close(chain, float(n), ke_in + features.get("static_energy_J", 0.0))
     return ChainProblem(chain=chain, exponent=float(n), restitution=scene.contact.restitution,
                         switch=scene.contact.unloading_switch, integrator=scene.run.integrator, v0_mm_us=v0,
                         dt_us=dt, duration_us=duration, steps=steps, stop_at_peaks=scene.run.duration_us is None,
-                        interval_us=interval, watch_gaps=watch, **features)
+                        interval_us=interval, watch_gaps=watch, stepping=scene.run.stepping,
+                        fraction=scene.run.contact_time_fraction, max_steps=scene.run.max_steps,
+                        stop_crossing=scene.run.pass_through == "stop", **features)
 
 
 def _static_state(chain: Chain, exponent: float, force_kN: float):
@@ -216,3 +259,82 @@ def _dashpots(scene: Scene, chain: Chain, exponent: float, v0: float, dt: float,
                                f"contact motion in {tau[worst]:.3g} µs, under {DASHPOT_STEPS:g} steps): must be ≤ "
                                f"{value * factor:.4g} {unit}, or set a smaller run.timestep_us")
     return np.concatenate((c[1:-1], c[:1], c[-1:]))   # history order: pairs, head wall, tail wall
+
+
+def _check_radii(scene: Scene, chain: Chain) -> None:
+    r = chain.radii_mm
+    ratio = float(r.min() / r.max())
+    if not ratio >= MIN_RADIUS_RATIO:
+        key = "chain.radii_mm" if scene.chain.kind == "custom" else "chain.taper"
+        fits = ""
+        if scene.chain.kind == "simple" and scene.chain.taper > 0:
+            grains = 1 + int(math.log(MIN_RADIUS_RATIO) / math.log(1.0 - scene.chain.taper))
+            fits = f"; at q = {scene.chain.taper:g} at most {grains} grains fit"
+        raise SceneError(key, f"the radii span {r.max():.3g} mm to {r.min():.3g} mm (ratio {ratio:.2g}, below "
+                              f"{MIN_RADIUS_RATIO:g}): the masses ∝ r³ leave the range double precision keeps "
+                              f"meaningful{fits}")
+
+
+def refuse_if_costly(scene: Scene, problem: ChainProblem) -> None:
+    """SceneError naming run.max_steps when the estimated steps exceed it (cost.py; module docstring)."""
+    cost = estimate(problem)
+    if cost.steps <= problem.max_steps:
+        return
+    stepping = problem.stepping
+    if stepping == "fixed":
+        limit = shortest_contact(problem.chain, problem.v0_mm_us, problem.exponent)
+        why = (f"the fixed step {problem.dt_us:.3g} µs is {problem.fraction:.3g} of the shortest contact time, "
+               f"{limit}, and the first tail peak is expected after ≈ {cost.t_us:.3g} µs")
+    else:
+        why = (f"the adaptive step is {problem.fraction:.3g} of each active contact time, for ≈ {cost.t_us:.3g} µs "
+               f"over {problem.chain.grains} grains")
+    crush = crush_ratio(problem.chain, problem.v0_mm_us, problem.exponent)
+    warning = ""
+    if crush > 1.0:
+        warning = (f"; note: the head's peak force would overlap its smallest contacts by {crush:.2g}× their radii "
+                   "(measured: tails were crushed from 1.85× on, none held above 20×; docs/hard_cases.md)")
+    raise SceneError("run.max_steps", f"this run needs {cost.describe()}, more than run.max_steps = "
+                                      f"{problem.max_steps:.3g}: {why}; cheaper: {_cheaper(scene, problem)}{warning}")
+
+
+def _fits(scene: Scene, **changes) -> bool:
+    try:
+        trial = translate(scene.replace(**changes))
+    except SceneError:
+        return False
+    return estimate(trial).steps <= trial.max_steps
+
+
+def _cheaper(scene: Scene, problem: ChainProblem) -> str:
+    """What would bring the run within run.max_steps (the refusal's suggestion)."""
+    options = []
+    if problem.stepping == "fixed":
+        adaptive = translate(scene.replace(**{"run.stepping": "adaptive"}))
+        cost = estimate(adaptive)
+        if cost.steps <= problem.max_steps:
+            options.append(f'run.stepping = "adaptive" ({cost.describe()}, unless the tail is crushed first: '
+                           "it stops and says so)")
+    c = scene.chain
+    if c.kind in ("simple", "decorated") and c.grains > 3:
+        sizes = list(range(3 if c.kind == "decorated" else 2, c.grains, 2 if c.kind == "decorated" else 1))
+        low, high = -1, len(sizes)  # bisection for the largest N that fits
+        while high - low > 1:
+            mid = (low + high) // 2
+            if _fits(scene, **{"chain.grains": sizes[mid]}):
+                low = mid
+            else:
+                high = mid
+        if low >= 0:
+            options.append(f"chain.grains ≤ {sizes[low]}")
+    if c.kind == "simple" and c.taper > 0:
+        low, high = 0.0, c.taper
+        if _fits(scene, **{"chain.taper": 0.0}):
+            for _ in range(30):
+                mid = 0.5 * (low + high)
+                if _fits(scene, **{"chain.taper": mid}):
+                    low = mid
+                else:
+                    high = mid
+            options.append(f"chain.taper ≤ {math.floor(low * 1000) / 1000:g}")
+    options.append("a larger run.contact_time_fraction or run.max_steps")
+    return ", or ".join(options)

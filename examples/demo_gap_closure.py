@@ -38,6 +38,7 @@ import numpy as np
 from discrete.gaps import squeeze_ratio
 from discrete.problem import problem_of
 from discrete.timestep import contact_times_us
+from taperchain.errors import BreakdownError
 from taperchain.model.scene import load_scene
 from taperchain.solvers import solve
 
@@ -59,7 +60,10 @@ def squeeze(scene) -> dict:
     """The largest squeeze S of a run to its first peaks: {"S", "grain" (from 1), "t_us", "stopped"}."""
     problem = problem_of(scene)
     shortest = contact_times_us(problem.chain, problem.v0_mm_us, problem.exponent, problem.preload_kN).min()
-    run = solve(scene.replace(**{"outputs.interval_us": shortest / SAMPLES_PER_CONTACT}), series=("positions",))
+    try:
+        run = solve(scene.replace(**{"outputs.interval_us": shortest / SAMPLES_PER_CONTACT}), series=("positions",))
+    except BreakdownError as stop:   # a gap closed: the run up to then
+        run = stop.run
     u = run.series["positions"].values - run.chain.centres_mm[None, :]
     s = squeeze_ratio(run.chain, u, tail_offset_mm=problem.tail_offset_mm)
     row, grain = np.unravel_index(np.nanargmax(s), s.shape)
@@ -74,7 +78,11 @@ def closing_speed_m_s(scene) -> float:
 
 def closes(scene) -> bool:
     """Whether the run stops at a contact beyond the nearest neighbour before its first peaks."""
-    return "stopped" in solve(scene).details
+    try:
+        solve(scene)
+    except BreakdownError:
+        return True
+    return False
 
 
 def closing_interstitial(grains: int, taper: float, *, speed_m_s: float = 10.0, low: float = 0.005,

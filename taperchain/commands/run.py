@@ -6,12 +6,15 @@ import logging
 import sys
 
 from taperchain import solvers
-from taperchain.errors import SceneError
+from taperchain.errors import InstabilityError, SceneError
 from taperchain.model.scene import load_scene
 from taperchain.output import staged_directory
 from taperchain.progress import Progress
 
 log = logging.getLogger(__name__)
+
+#: Runs estimated to take longer than this say so on stderr before they start (TTY or not).
+LONG_RUN_S = 5.0
 
 
 def add_arguments(parser) -> None:
@@ -29,21 +32,31 @@ def main(args) -> int:
     scene = load_scene(args.scene, args.overrides)
     module = solvers.check(scene)
     recording = args.out is not None
+    cost = None
+    if hasattr(module, "estimate"):  # say up front what a long run will cost (refusals come from check)
+        cost = module.estimate(scene, series=scene.outputs.series if recording else ())
+        message = f"{cost.describe()} of {scene.chain.grains} grains ({scene.run.stepping} step); Ctrl-C keeps " \
+                  "the steps done"
+        if cost.wall_s > LONG_RUN_S:
+            print(f"taperchain: {message}", file=sys.stderr)
+        else:
+            log.info(message)
     progress = Progress("run")
-    run = module.solve(scene, series=scene.outputs.series if recording else (), progress=progress)
+    try:
+        run = module.solve(scene, series=scene.outputs.series if recording else (), progress=progress)
+    except InstabilityError as exc:   # stopped with the time, the place and the reason: keep what was done
+        progress.close()
+        if recording and exc.run is not None:
+            _write(exc.run, exc.run.summary(), args, cost)
+        raise
     progress.close()
     summary = run.summary()
     for warning in run.warnings:
         log.warning(warning)
     if recording:
-        with staged_directory(args.out) as stage:
-            files = run.write(stage, summary=summary)
-            if args.plot:
-                from .overview import plot_overview
-
-                plot_overview(run, stage / "overview.png")
-                files.append("overview.png")
-        summary["files"] = files
+        _write(run, summary, args, cost)
+    elif cost is not None:
+        summary |= {"estimated_steps": cost.steps, "estimated_kernel_s": cost.wall_s}
     if args.json:
         print(json.dumps(summary))
     else:
@@ -53,6 +66,20 @@ def main(args) -> int:
               + (f" in {args.out}" if recording else ""), file=sys.stderr)
         return 130
     return 0
+
+
+def _write(run, summary: dict, args, cost) -> None:
+    """The run's files into ``args.out`` (all or nothing); ``summary`` gains the file names."""
+    if cost is not None:
+        summary |= {"estimated_steps": cost.steps, "estimated_kernel_s": cost.wall_s}
+    with staged_directory(args.out) as stage:
+        files = run.write(stage, summary=summary)
+        if args.plot:
+            from .overview import plot_overview
+
+            plot_overview(run, stage / "overview.png")
+            files.append("overview.png")
+    summary["files"] = files
 
 
 def _print_human(s: dict, scene) -> None:

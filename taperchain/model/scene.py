@@ -193,6 +193,16 @@ class RunKeys:
                                        low=0.0, high=0.1, low_open=True, solvers=DISCRETE)
     integrator: str = key("verlet", "velocity Verlet (seed §1.3.5) or 4th-order symplectic",
                           choices=("verlet", "yoshida4"), solvers=DISCRETE)
+    stepping: str = key("fixed", "fixed: one step for the whole run, set by the shortest contact (the reference); "
+                        "adaptive: the step follows the active contacts (powers of two of the fixed step; "
+                        "strongly tapered chains, discrete/adaptive.py)", choices=("fixed", "adaptive"),
+                        solvers=DISCRETE)
+    pass_through: str = key("stop", "when two grains' centres pass each other (overlap > R_i + R_i+1: the overlap "
+                            "law means nothing beyond it): stop with an error, or warn and continue",
+                            choices=("stop", "warn"), solvers=DISCRETE)
+    max_steps: int = key(1_000_000_000, "refuse a run whose estimated step count is larger (the estimate, its "
+                         "reason and a cheaper choice are in the message); a run never takes more",
+                         low=1, solvers=DISCRETE)
 
 
 @dataclass(frozen=True)
@@ -298,6 +308,8 @@ def coerce(path: str, value):
         if not _is_number(value):
             fail("must be a number" + (' or "auto"' if spec.auto else ""))
         value = float(value)
+        if not math.isfinite(value):
+            fail("must be a finite number" + (' or "auto"' if spec.auto else ""))
     elif base == "bool":
         if not isinstance(value, bool):
             fail("must be true or false" + (' or "auto"' if spec.auto else ""))
@@ -528,8 +540,14 @@ def load_scene(path: str | Path | None = None, overrides=()) -> Scene:
         source = str(path)
         if path.is_dir():
             raise SceneError("", f"{path}: is a directory, not a scene file")
+        if path.exists() and not path.is_file():
+            raise SceneError("", f"{path}: not a regular file (a device, FIFO or socket); a scene is a TOML file")
         try:
-            raw = tomllib.loads(path.read_text(encoding="utf-8"))
+            text = path.read_text(encoding="utf-8")
+            if not text.strip():
+                raise SceneError("", f"{path}: is empty; a scene file sets at least one key (no SCENE argument "
+                                     "runs the built-in default scene)")
+            raw = tomllib.loads(text)
         except FileNotFoundError:
             raise SceneError("", f"scene file not found: {path}") from None
         except PermissionError:
@@ -538,6 +556,8 @@ def load_scene(path: str | Path | None = None, overrides=()) -> Scene:
             raise SceneError("", f"{path}: not a text (UTF-8) file; a scene is TOML text") from None
         except tomllib.TOMLDecodeError as exc:
             raise SceneError("", f"{path}: not valid TOML: {exc}") from None
+        except OSError as exc:
+            raise SceneError("", f"{path}: cannot be read ({exc.strerror or exc})") from None
     for item in overrides:
         if "=" not in item:
             raise SceneError(item, "a --set takes section.key=value")

@@ -38,8 +38,8 @@ def test_boundary_mismatch_of_the_seeds_fig_4_4_dominates(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, phrase", [
     (["--window-us", "500"], "longer than the runs"),
-    (["--window-us", "0"], "must be > 0"),
-    (["--v0-m-s", "-1"], "must be > 0"),
+    (["--window-us", "0"], "> 0 (got 0)"),
+    (["--v0-m-s", "-1"], "> 0 (got -1"),
 ])
 def test_bad_comparison_input(tmp_path, capsys, argv, phrase):
     a = run(tmp_path, "a")

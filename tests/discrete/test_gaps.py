@@ -11,6 +11,7 @@ import pytest
 from discrete import gaps
 from discrete.problem import problem_of
 from discrete.solver import solve, solve_many
+from taperchain.errors import BreakdownError
 from taperchain.model.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -19,6 +20,13 @@ TINY = ["chain.kind=decorated", "chain.grains=21", "chain.taper=0.05", "chain.in
 
 def scene(*overrides):
     return load_scene(overrides=list(overrides))
+
+
+def stopped_run(s, **kw):
+    """The run up to the stop that a closing gap raises (BreakdownError carries it)."""
+    with pytest.raises(BreakdownError) as info:
+        solve(s, **kw)
+    return info.value.run, info.value
 
 
 @pytest.mark.parametrize("overrides", [
@@ -39,8 +47,9 @@ def test_the_watch_is_compiled_where_the_bound_allows_a_closing_gap():
 
 def test_tiny_interstitials_stop_the_run_with_the_grains_the_time_and_the_reason():
     # f = 0.02 at 10 m/s: the 5 mm head grain squeezes the first interstitial (r = 0.06 mm) to nothing
-    r = solve(scene(*TINY, "outputs.interval_us=0.0005"), series=("positions",))
+    r, error = stopped_run(scene(*TINY, "outputs.interval_us=0.0005"), series=("positions",))
     stopped = r.details["stopped"]
+    assert error.t_us == stopped["t_us"] and error.where == "grain 1 and grain 3"
     assert stopped["contact"] == [1, 3]
     assert stopped["step"] == r.cost.steps
     assert stopped["t_us"] == pytest.approx(r.cost.steps * r.cost.dt_us)
@@ -72,15 +81,17 @@ def test_closing_speed_follows_self_similarity():
 
 def test_a_wall_two_places_away_is_watched_too():
     # two grains, a small one at the tail: grain 1 reaches the tail wall through grain 2
-    r = solve(scene("chain.kind=custom", "chain.radii_mm=[5.0, 0.03]"))
+    r, _ = stopped_run(scene("chain.kind=custom", "chain.radii_mm=[5.0, 0.03]"))
     assert r.details["stopped"]["contact"] == [1, "tail wall"]
     assert "grain 1 and the tail wall overlap" in r.warnings[0]
 
 
 def test_solve_many_runs_watched_chains_through_the_single_chain_kernel():
     scenes = [scene(*TINY), scene()]
-    runs = solve_many(scenes)
-    assert runs[0].details["stopped"] == solve(scenes[0]).details["stopped"]
+    runs = solve_many(scenes)     # a sweep point that breaks down gets no numbers, with the reason
+    alone, error = stopped_run(scenes[0])
+    assert runs[0].observables.E_K is None and str(error) in runs[0].warnings[0]
+    assert alone.details["stopped"]["contact"] == [1, 3]
     assert runs[1].observables.E_K == pytest.approx(solve(scenes[1]).observables.E_K, rel=1e-12)
 
 
@@ -90,9 +101,9 @@ def test_the_cli_says_it_in_one_line_and_keeps_the_output(tmp_path):
     done = subprocess.run(argv, capture_output=True, text=True, cwd=tmp_path,
                           env=dict(os.environ, PYTHONPATH=str(ROOT)))
     lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("taperchain: stopped at t = "), done.stderr
+    assert len(lines) == 1 and lines[0].startswith("taperchain: error: the model breaks down at t = "), done.stderr
     assert "grains 1 and 3 overlap" in lines[0] and "Traceback" not in done.stderr
     assert (out / "head_velocity.csv").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["stopped"]["contact"] == [1, 3]
-    assert done.returncode == 0   # commands/run.py exits 0 after a stopped run (docs/discrete_features.md)
+    assert done.returncode == 3   # a run that breaks down exits 3 (taperchain/cli.py), its output kept
