@@ -17,7 +17,8 @@ from taperchain import solvers
 from taperchain.errors import SceneError
 from taperchain.model.scene import Scene, spec_of
 
-#: Scene keys every table carries (grid axes come first, then these; only those the solver uses).
+#: Scene keys every table carries (grid axes come first, then these — only those the solver uses — then any
+#: other key the base scene sets).
 TABLE_KEYS = (
     "chain.kind", "chain.grains", "chain.taper", "chain.interstitial", "chain.head_radius_mm",
     "chain.material", "impact.velocity_m_s", "impact.end", "walls.head", "walls.tail",
@@ -90,6 +91,8 @@ def plan_sweep(base: Scene, axes: list[tuple[str, list]], *, seed_materials: boo
         scenes.append(scene)
     kind = base.solver.kind
     carried = [k for k in TABLE_KEYS if k not in keys and kind in spec_of(k).solvers]
+    # and whatever else the base scene sets (a preload, a dashpot, material constants ...): the table says it
+    carried += [k for k in sorted(base.explicit) if k not in keys and k not in carried and k != "solver.kind"]
     columns = ["point"] + keys + carried + list(OBSERVABLES) + ["crc32"]
     identity = json.dumps({"format": FORMAT, "base": base.to_dict(), "axes": axes,
                            "seed_materials": seed_materials}, sort_keys=True, default=str)
