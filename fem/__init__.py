@@ -1,28 +1,29 @@
-"""Continuum model: explicit dynamic contact of elastic(-plastic) spheres on dolfinx 0.9.
+"""Continuum model: explicit elastodynamics with frictionless contact of a few spheres (DOLFINx 0.11).
 
-Status: blocked on this machine. dolfinx 0.9 ships with Debian 13
-(``python3-dolfinx``); Debian 12 offers only 0.5.2, which taperchain does not
-build on. ``setup.sh`` records why in ``.venv/fem-unavailable``, and
-``taperchain run --set solver.kind=fem`` refuses with that reason (exit 2).
+Replaces the seed's ALEGRA hydrocode runs (chapter 4). One module per concept:
+
+    problem      FemProblem, Material: what to simulate (plain, typed, frozen values)
+    hertz        Hertz closed forms (contact time, overlap, force) used for sizes and checks
+    mesh         gmsh model (rank 0) -> dolfinx mesh with its physical groups (FemMesh)
+    layout       per-node arrays: owned/ghost split, partition-independent ids, bodies
+    mass         lumped (row-sum) mass, 2πr-weighted in axisymmetry
+    elastic      small-strain isotropic elasticity: K assembled once, compiled K·u
+    internal_force  the InternalForce protocol an integrator calls (elastic now, plastic later)
+    constraints  axis, symmetry planes, wall far faces (fixed / free / absorbing dashpots)
+    contact      frictionless penalty contact on the deformed pole patches (kernels: contact_kernels)
+    exchange     the patch nodes every rank sees each step (MPI allgather, canonical order)
+    timestep     stable step from elements and contact springs
+    integrator   explicit central differences (velocity Verlet form), chunks of steps
+    observables  sphere velocities, energies, contact forces, E_K, F_out
+    output       fields (VTX / XDMF) and series
+    run          run_problem(problem, comm=...) -> FemResult
+    bench, accuracy  speed ratios and accuracy-versus-cost studies (not tests)
+
+Units everywhere inside: mm, µs, mg, kN, J (stress GPa, speed mm/µs = 1000 m/s).
+
+``dolfinx_solver`` is imported here, first: it loads mpi4py's MPI before any
+DOLFINx/PETSc binding so that the process holds a single MPI runtime.
 """
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
-REQUIRED_DOLFINX = (0, 9)
-
-
-def unavailable_reason() -> str | None:
-    """None if dolfinx ≥ 0.9 imports here, else why the FEM solver cannot run."""
-    marker = Path(sys.prefix) / "fem-unavailable"
-    if marker.exists():
-        return marker.read_text().strip()
-    try:
-        import dolfinx
-    except ImportError:
-        return "dolfinx is not installed (run setup.sh on Debian 13)"
-    version = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
-    if version < REQUIRED_DOLFINX:
-        return f"dolfinx {dolfinx.__version__} is older than 0.9"
-    return None
+import dolfinx_solver  # noqa: F401  (must precede every dolfinx / petsc4py import)

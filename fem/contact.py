@@ -1,0 +1,242 @@
+"""Frictionless penalty contact of the spheres and walls, on the tagged pole patches.
+
+Every contact of the chain (:class:`fem.mesh.ContactSite`) that is not a free end:
+
+* sphere pair (i, i + 1): i's tail patch against i + 1's head patch;
+* elastic wall: the block's contact patch against the sphere's pole patch;
+* rigid wall: the sphere's pole patch against the plane z = 0 (head) or z = L (tail).
+
+Two deformable surfaces use the symmetric two-pass node-to-facet penalty: each
+surface's nodes against the other's facets with half the penalty, so neither
+side is "slave" (FEM_NOTES.md, "Contact"). A rigid plane is one node-on-plane
+pass. Gaps are evaluated on the deformed coordinates every step
+(:mod:`fem.contact_kernels`); every pass conserves momentum exactly.
+
+Penalty per unit area and penetration (the penalty's extra compliance)::
+
+    ε = penalty_factor · E / h_contact     (kN/mm³)
+    g_pen ≈ p / ε,   p ≈ 2E*a/(πR) at the centre: g_pen/δ_max ≈ 0.4 (h/a)/penalty_factor
+
+Tributary areas A_s = ∫_patch φ_s w ds (w = 2πr axisymmetric, 1 in 3-D), so a
+node's force is its share of the ring (2-D) or of the modelled surface (3-D),
+consistent with the lumped mass and K. Why penalty and not forward-increment
+Lagrange multipliers: see docs/fem.md (penetration, contact time versus the
+penalty factor, and the step it costs, measured).
+
+Units: mm, kN, J.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from meshes import tags
+
+from . import contact_kernels as ck
+from .exchange import PatchExchange
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A contact surface in canonical patch indices.
+
+    facets : (n_f, bs) outward-oriented facets; nodes : (n_n,) its nodes;
+    areas : (n_n,) tributary areas, mm² (2πr-weighted in axisymmetry).
+    """
+
+    facets: np.ndarray
+    nodes: np.ndarray
+    areas: np.ndarray
+
+
+@dataclass(frozen=True)
+class ActiveContact:
+    """A contact the run resolves: its site index, kind, penalty and stable-step data."""
+
+    site: int
+    kind: str
+    left: int
+    right: int
+    head_tag: int | None
+    tail_tag: int | None
+    penalty: float
+    d_search_mm: float
+
+
+def contact_tags(site, spheres: int) -> tuple:
+    """(head-side surface tag, tail-side surface tag) of a contact site; None for a rigid plane."""
+    left = tags.tail_patch(site.left) if site.left >= 0 else (tags.HEAD_WALL_CONTACT if site.kind == "elastic" else None)
+    right = tags.head_patch(site.right) if site.right < spheres else (tags.TAIL_WALL_CONTACT if site.kind == "elastic" else None)
+    return left, right
+
+
+class PenaltyContact:
+    """All contacts of a chain: setup once, then :meth:`compute` every step."""
+
+    def __init__(self, fem_mesh, layout, problem):
+        self.spheres = problem.spheres
+        self.axisymmetric = fem_mesh.axisymmetric
+        sites = fem_mesh.contacts
+        active = [k for k, s in enumerate(sites) if s.kind != "none"]
+        surface_tags = sorted({t for k in active for t in contact_tags(sites[k], self.spheres) if t is not None})
+        ids = [layout.tag_node_ids(fem_mesh, t) for t in surface_tags]
+        patch_ids = np.unique(np.concatenate(ids)) if ids else np.zeros(0, dtype=np.int64)
+        self.exchange = PatchExchange(layout, patch_ids, fem_mesh.mesh.comm)
+        self.surfaces = {t: self._surface(fem_mesh, layout, t, problem) for t in surface_tags}
+        E = problem.material.youngs_GPa
+        self.contacts = []
+        for k in active:
+            s = sites[k]
+            self.contacts.append(ActiveContact(k, s.kind, s.left, s.right, *contact_tags(s, self.spheres),
+                                               problem.penalty_factor * E / s.h_mm,
+                                               2.0 * s.h_mm + _hertz_overlap(problem, s)))
+        self._build_passes(problem)
+        bs = layout.bs
+        self.x = np.zeros((self.exchange.size, bs))
+        self.u = np.zeros((self.exchange.size, bs))
+        self.force = np.zeros((self.exchange.size, bs))
+        self.stats = np.zeros((len(self.contacts), ck.N_STATS))
+
+    # ---- setup ----
+    def _surface(self, fem_mesh, layout, tag, problem) -> Surface:
+        comm = fem_mesh.mesh.comm
+        local = layout.node_id[layout.facet_nodes(fem_mesh, tag)]
+        rows = np.concatenate(comm.allgather(local)) if comm.size > 1 else local
+        _, first = np.unique(np.sort(rows, axis=1), axis=0, return_index=True)
+        rows = rows[np.sort(first)]
+        facets = np.searchsorted(self.exchange.ids, rows).astype(np.int64)
+        x = self.exchange.coords
+        interior = _body_interior(tag, problem, fem_mesh)
+        facets = _orient_outward(x, facets, interior)
+        nodes = np.unique(facets)
+        areas = _tributary_areas(x, facets, nodes, axisymmetric=fem_mesh.axisymmetric)
+        return Surface(facets, nodes.astype(np.int64), areas)
+
+    def _build_passes(self, problem):
+        kinds, contact_of, eps, d_search, sign, plane_z, plane_normal = [], [], [], [], [], [], []
+        slaves, areas, facet_blocks = [], [], []
+        self.spring = []  # (nodes, k·factor) per pass for the stable step
+        for c, contact in enumerate(self.contacts):
+            site_left, site_right = contact.head_tag, contact.tail_tag
+            if contact.kind == "rigid":
+                head = contact.left < 0
+                surf = self.surfaces[site_right if head else site_left]
+                kinds.append(ck.PASS_PLANE)
+                plane_z.append(0.0 if head else problem.length_mm)
+                plane_normal.append(1.0 if head else -1.0)
+                sign.append(1.0 if head else -1.0)
+                passes = [(surf, None, 1.0)]
+            else:
+                a, b = self.surfaces[site_left], self.surfaces[site_right]
+                passes = [(a, b, 0.5), (b, a, 0.5)]
+                kinds += [ck.PASS_FACET, ck.PASS_FACET]
+                plane_z += [0.0, 0.0]
+                plane_normal += [0.0, 0.0]
+                sign += [-1.0, 1.0]  # first pass: slave on the head side
+            for slave, master, weight in passes:
+                contact_of.append(c)
+                eps.append(weight * contact.penalty)
+                d_search.append(contact.d_search_mm)
+                slaves.append(slave.nodes)
+                areas.append(slave.areas)
+                facet_blocks.append(master.facets if master is not None else np.zeros((0, self.exchange.bs), np.int64))
+                # the node's spring: ε A (its own share, ×2 for a deformable opponent moving against it)
+                self.spring.append((slave.nodes, (1.0 if master is None else 2.0) * contact.penalty * slave.areas))
+        bs = self.exchange.bs
+        self.kinds = np.array(kinds, dtype=np.int64)
+        self.contact_of = np.array(contact_of, dtype=np.int64)
+        self.eps = np.array(eps, dtype=float)
+        self.d_search = np.array(d_search, dtype=float)
+        self.sign = np.array(sign, dtype=float)
+        self.plane_z = np.array(plane_z, dtype=float)
+        self.plane_normal = np.array(plane_normal, dtype=float)
+        self.slave_ptr = np.concatenate(([0], np.cumsum([len(s) for s in slaves]))).astype(np.int64)
+        self.slave_nodes = np.concatenate(slaves).astype(np.int64) if slaves else np.zeros(0, np.int64)
+        self.slave_area = np.concatenate(areas) if areas else np.zeros(0)
+        self.facet_ptr = np.concatenate(([0], np.cumsum([len(f) for f in facet_blocks]))).astype(np.int64)
+        self.facets = np.concatenate(facet_blocks).astype(np.int64) if facet_blocks else np.zeros((0, bs), np.int64)
+
+    # ---- every step ----
+    def compute(self, u: np.ndarray) -> None:
+        """Gather the patch displacements (collective) and compute forces and per-contact stats."""
+        self.exchange.gather(u, self.u)
+        np.add(self.exchange.coords, self.u, out=self.x)
+        ck.contact_forces(self.x, self.kinds, self.contact_of, self.eps, self.d_search, self.sign, self.plane_z,
+                          self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facet_ptr,
+                          self.facets, self.force, self.stats)
+
+    def add_forces(self, f: np.ndarray) -> None:
+        """f (owned dofs) += contact forces of the owned patch nodes."""
+        self.exchange.add_owned(self.force, f)
+
+    def node_springs(self) -> tuple:
+        """(canonical patch nodes, spring stiffness kN/mm) of every slave role, for the stable step."""
+        if not self.spring:
+            return np.zeros(0, np.int64), np.zeros(0)
+        return np.concatenate([s[0] for s in self.spring]), np.concatenate([s[1] for s in self.spring])
+
+
+def _hertz_overlap(problem, site) -> float:
+    """Hertz δ_max of a contact at the impact speed, mm."""
+    from .hertz import sphere_on_wall, sphere_pair
+
+    v = problem.velocity_mm_us
+    if site.kind == "pair":
+        return sphere_pair(problem.material, problem.radii_mm[site.left], problem.radii_mm[site.right], v).delta_max_mm
+    radius = problem.radii_mm[site.right if site.left < 0 else site.left]
+    return sphere_on_wall(problem.material, radius, v, wall=site.kind).delta_max_mm
+
+
+def hertz_overlaps_mm(problem, sites) -> list:
+    """Hertz δ_max of every resolved (non-free) contact site, in order."""
+    return [_hertz_overlap(problem, s) for s in sites if s.kind != "none"]
+
+
+def _body_interior(tag, problem, fem_mesh) -> np.ndarray:
+    """A point inside the body a surface tag belongs to (sphere centre, or inside a wall block)."""
+    point = np.zeros(fem_mesh.dim)
+    if tag == tags.HEAD_WALL_CONTACT:
+        point[-1] = -0.5 * fem_mesh.wall_size_mm[0]
+    elif tag == tags.TAIL_WALL_CONTACT:
+        point[-1] = problem.length_mm + 0.5 * fem_mesh.wall_size_mm[1]
+    else:
+        point[-1] = problem.centres_mm[(tag - tags.PATCH_OFFSET) // 3]
+    return point
+
+
+def _orient_outward(x, facets, interior) -> np.ndarray:
+    """Reorder each facet so that the normal of :mod:`fem.contact_kernels` points away from ``interior``."""
+    facets = facets.copy()
+    bs = x.shape[1]
+    p = x[facets]  # (n, bs, bs)
+    centre = p.mean(axis=1)
+    if bs == 2:
+        t = p[:, 1] - p[:, 0]
+        n = np.stack([t[:, 1], -t[:, 0]], axis=1)
+    else:
+        n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    flip = np.einsum("ij,ij->i", n, centre - interior) < 0
+    swap = [1, 0] if bs == 2 else [0, 2, 1]
+    facets[flip] = facets[flip][:, swap]
+    return facets
+
+
+def _tributary_areas(x, facets, nodes, *, axisymmetric: bool) -> np.ndarray:
+    """A_s = Σ_facets ∫ φ_s w ds per node (2-D: w = 2πr, exact for straight segments; 3-D: area/3)."""
+    area = np.zeros(len(x))
+    p = x[facets]
+    if x.shape[1] == 2:
+        length = np.linalg.norm(p[:, 1] - p[:, 0], axis=1)
+        r0, r1 = p[:, 0, 0], p[:, 1, 0]
+        if axisymmetric:
+            w0, w1 = 2 * np.pi * length * (2 * r0 + r1) / 6, 2 * np.pi * length * (r0 + 2 * r1) / 6
+        else:
+            w0 = w1 = 0.5 * length
+        np.add.at(area, facets[:, 0], w0)
+        np.add.at(area, facets[:, 1], w1)
+    else:
+        tri = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+        for k in range(3):
+            np.add.at(area, facets[:, k], tri / 3.0)
+    return area[nodes]

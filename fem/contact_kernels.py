@@ -1,0 +1,227 @@
+"""Compiled penalty-contact kernels: node-to-facet and node-on-plane, on the deformed patches.
+
+Gap of slave node s against a master facet with outward unit normal n
+(2-D segment p₁→p₂: n = (t_y, −t_x)/|t|, t = p₂ − p₁; 3-D triangle:
+n = (p₂ − p₁)×(p₃ − p₁)/|…|, facets stored so that n points out of the body)::
+
+    g = (x_s − p₁)·n,    foot point p = Σ_k N_k p_k  (N: the segment's (1 − ξ, ξ) or barycentric)
+
+Among the facets whose foot point lies inside (tolerance ``INSIDE_TOL``) and
+with |g| < d_search, the one with the largest g is taken (for a point inside a
+convex body that is the nearest face). Penetration g < 0 gives the penalty force
+and energy (ε kN/mm³, A_s the slave node's tributary area, mm²)::
+
+    p = ε A_s (−g),   f_s = +p n,   f_k = −N_k p n,   W = ½ ε A_s g²
+
+Σ f = 0: every pass conserves linear momentum exactly (action = reaction).
+The normal is treated as fixed when differentiating W (the neglected terms
+are O(g/h) of the contact energy). Node on a rigid plane (point z₀, normal ±z):
+g = ±(z_s − z₀), f_s = ε A_s (−g) n, the wall takes the reaction.
+
+The search is bucketed: every master facet's transverse bounding box (x in
+2-D, (x, y) in 3-D, inflated by d_search) is binned on a uniform grid built
+from the current coordinates each step, and a slave node tests only the
+facets of its bin, so a pass costs O(slave nodes + facets).
+
+Per-contact statistics written by :func:`contact_forces` (columns of ``stats``):
+STAT_FORCE force transmitted in +z across the contact (on its tail side), kN;
+STAT_ENERGY penalty energy, J; STAT_PENETRATION largest −g, mm; STAT_ACTIVE active slave nodes.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+STAT_FORCE, STAT_ENERGY, STAT_PENETRATION, STAT_ACTIVE = 0, 1, 2, 3
+N_STATS = 4
+#: A foot point counts as inside a facet down to this (negative) shape-function value.
+INSIDE_TOL = 1e-3
+#: Bins per transverse axis, at most.
+MAX_BINS = 256
+PASS_FACET, PASS_PLANE = 0, 1
+
+
+@numba.njit(cache=True)
+def _facet_box(x, facets, f, d_search, box):
+    """Transverse bounding box of facet f, inflated by d_search: box = (x0, x1, y0, y1)."""
+    bs = x.shape[1]
+    box[0] = box[2] = 1e300
+    box[1] = box[3] = -1e300
+    for k in range(bs):
+        p = x[facets[f, k]]
+        box[0] = min(box[0], p[0])
+        box[1] = max(box[1], p[0])
+        if bs == 3:
+            box[2] = min(box[2], p[1])
+            box[3] = max(box[3], p[1])
+    box[0] -= d_search
+    box[1] += d_search
+    if bs == 3:
+        box[2] -= d_search
+        box[3] += d_search
+    else:
+        box[2] = 0.0
+        box[3] = 0.0
+
+
+@numba.njit(cache=True)
+def _project(x, facets, f, xs, out_n, out_w):
+    """Gap of point xs on facet f; fills its outward normal out_n and shape weights out_w; returns g."""
+    bs = x.shape[1]
+    p1 = x[facets[f, 0]]
+    p2 = x[facets[f, 1]]
+    if bs == 2:
+        t0, t1 = p2[0] - p1[0], p2[1] - p1[1]
+        length2 = t0 * t0 + t1 * t1
+        length = np.sqrt(length2)
+        d0, d1 = xs[0] - p1[0], xs[1] - p1[1]
+        xi = (d0 * t0 + d1 * t1) / length2
+        out_n[0], out_n[1] = t1 / length, -t0 / length
+        out_w[0], out_w[1] = 1.0 - xi, xi
+        return d0 * out_n[0] + d1 * out_n[1]
+    p3 = x[facets[f, 2]]
+    e1 = p2 - p1
+    e2 = p3 - p1
+    c0 = e1[1] * e2[2] - e1[2] * e2[1]
+    c1 = e1[2] * e2[0] - e1[0] * e2[2]
+    c2 = e1[0] * e2[1] - e1[1] * e2[0]
+    area2 = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    out_n[0], out_n[1], out_n[2] = c0 / area2, c1 / area2, c2 / area2
+    d = xs - p1
+    g = d[0] * out_n[0] + d[1] * out_n[1] + d[2] * out_n[2]
+    q = d - g * out_n
+    a11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]
+    a12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]
+    a22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]
+    b1 = q[0] * e1[0] + q[1] * e1[1] + q[2] * e1[2]
+    b2 = q[0] * e2[0] + q[1] * e2[1] + q[2] * e2[2]
+    det = a11 * a22 - a12 * a12
+    beta = (a22 * b1 - a12 * b2) / det
+    gamma = (a11 * b2 - a12 * b1) / det
+    out_w[0], out_w[1], out_w[2] = 1.0 - beta - gamma, beta, gamma
+    return g
+
+
+@numba.njit(cache=True)
+def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, stats_row, sign):
+    """One node-to-facet pass; adds forces to ``force`` (n_patch, bs); accumulates stats_row."""
+    bs = x.shape[1]
+    nf = facets.shape[0]
+    if nf == 0 or len(slave_nodes) == 0:
+        return
+    boxes = np.empty((nf, 4))
+    box = np.empty(4)
+    gx0, gx1, gy0, gy1 = 1e300, -1e300, 1e300, -1e300
+    extent = 0.0
+    for f in range(nf):
+        _facet_box(x, facets, f, d_search, box)
+        boxes[f] = box
+        gx0, gx1 = min(gx0, box[0]), max(gx1, box[1])
+        gy0, gy1 = min(gy0, box[2]), max(gy1, box[3])
+        extent += box[1] - box[0]
+    cell = extent / nf
+    nx = min(int((gx1 - gx0) / cell) + 1, MAX_BINS)
+    ny = min(int((gy1 - gy0) / cell) + 1, MAX_BINS) if bs == 3 else 1
+    cx = (gx1 - gx0) / nx + 1e-300
+    cy = (gy1 - gy0) / ny + 1e-300
+    counts = np.zeros(nx * ny + 1, dtype=np.int64)
+    for f in range(nf):
+        i0, i1 = int((boxes[f, 0] - gx0) / cx), min(int((boxes[f, 1] - gx0) / cx), nx - 1)
+        j0, j1 = (int((boxes[f, 2] - gy0) / cy), min(int((boxes[f, 3] - gy0) / cy), ny - 1)) if bs == 3 else (0, 0)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                counts[i * ny + j + 1] += 1
+    for b in range(nx * ny):
+        counts[b + 1] += counts[b]
+    fill = counts[:-1].copy()
+    members = np.empty(counts[-1], dtype=np.int64)
+    for f in range(nf):
+        i0, i1 = int((boxes[f, 0] - gx0) / cx), min(int((boxes[f, 1] - gx0) / cx), nx - 1)
+        j0, j1 = (int((boxes[f, 2] - gy0) / cy), min(int((boxes[f, 3] - gy0) / cy), ny - 1)) if bs == 3 else (0, 0)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                members[fill[i * ny + j]] = f
+                fill[i * ny + j] += 1
+    n = np.empty(bs)
+    w = np.empty(bs)
+    best_n = np.empty(bs)
+    best_w = np.empty(bs)
+    for k in range(len(slave_nodes)):
+        s = slave_nodes[k]
+        xs = x[s]
+        if xs[0] < gx0 or xs[0] > gx1 or (bs == 3 and (xs[1] < gy0 or xs[1] > gy1)):
+            continue
+        i = min(int((xs[0] - gx0) / cx), nx - 1)
+        j = min(int((xs[1] - gy0) / cy), ny - 1) if bs == 3 else 0
+        b = i * ny + j
+        best_g = 1e300
+        best_f = -1
+        for m in range(counts[b], counts[b + 1]):
+            f = members[m]
+            inside = True
+            if xs[0] < boxes[f, 0] or xs[0] > boxes[f, 1]:
+                continue
+            if bs == 3 and (xs[1] < boxes[f, 2] or xs[1] > boxes[f, 3]):
+                continue
+            g = _project(x, facets, f, xs, n, w)
+            for a in range(bs):
+                if w[a] < -INSIDE_TOL:
+                    inside = False
+            if not inside or g <= -d_search or g >= d_search:
+                continue
+            if best_f < 0 or g > best_g:
+                best_g = g
+                best_f = f
+                best_n[:] = n
+                best_w[:] = w
+        if best_f < 0 or best_g >= 0.0:
+            continue
+        total = 0.0
+        for a in range(bs):
+            best_w[a] = min(max(best_w[a], 0.0), 1.0)
+            total += best_w[a]
+        p = eps * slave_area[k] * (-best_g)
+        for c in range(bs):
+            force[s, c] += p * best_n[c]
+        for a in range(bs):
+            node = facets[best_f, a]
+            for c in range(bs):
+                force[node, c] -= p * best_w[a] / total * best_n[c]
+        stats_row[STAT_FORCE] += sign * p * best_n[bs - 1]
+        stats_row[STAT_ENERGY] += 0.5 * eps * slave_area[k] * best_g * best_g
+        stats_row[STAT_PENETRATION] = max(stats_row[STAT_PENETRATION], -best_g)
+        stats_row[STAT_ACTIVE] += 1.0
+
+
+@numba.njit(cache=True)
+def node_plane_pass(x, slave_nodes, slave_area, z_plane, normal_z, eps, force, stats_row, sign):
+    """Slave nodes against the plane z = z_plane with outward normal (0, …, normal_z), normal_z = ±1."""
+    bs = x.shape[1]
+    for k in range(len(slave_nodes)):
+        s = slave_nodes[k]
+        g = (x[s, bs - 1] - z_plane) * normal_z
+        if g >= 0.0:
+            continue
+        p = eps * slave_area[k] * (-g)
+        force[s, bs - 1] += p * normal_z
+        stats_row[STAT_FORCE] += sign * p * normal_z
+        stats_row[STAT_ENERGY] += 0.5 * eps * slave_area[k] * g * g
+        stats_row[STAT_PENETRATION] = max(stats_row[STAT_PENETRATION], -g)
+        stats_row[STAT_ACTIVE] += 1.0
+
+
+@numba.njit(cache=True)
+def contact_forces(x, kinds, contact_of, eps, d_search, sign, plane_z, plane_normal, slave_ptr, slave_nodes,
+                   slave_area, facet_ptr, facets, force, stats):
+    """All passes: force (n_patch, bs) is overwritten, stats (n_contacts, N_STATS) too."""
+    force[:] = 0.0
+    stats[:] = 0.0
+    for q in range(len(kinds)):
+        s0, s1 = slave_ptr[q], slave_ptr[q + 1]
+        row = stats[contact_of[q]]
+        if kinds[q] == PASS_FACET:
+            node_facet_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], facets[facet_ptr[q]:facet_ptr[q + 1]],
+                            eps[q], d_search[q], force, row, sign[q])
+        else:
+            node_plane_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], plane_z[q], plane_normal[q], eps[q],
+                            force, row, sign[q])

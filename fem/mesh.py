@@ -1,0 +1,185 @@
+"""The chain's mesh in DOLFINx: gmsh model on rank 0 → distributed mesh with its physical groups.
+
+``meshes/`` builds the gmsh model (geometry, sizes, physical groups of
+:mod:`meshes.tags`); :func:`dolfinx.io.gmsh.model_to_mesh` (DOLFINx 0.11)
+converts it on rank 0 and distributes it over ``comm``. What the FEM needs
+from the mesh plan (each contact's kind, pole position, Hertz radius, element
+size and patch radius) is broadcast from rank 0 as plain values.
+
+Coordinates: 2-D axisymmetric x = r ≥ 0, y = z; 3-D x, y, z with the chain
+on the z axis. Units mm.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class ContactSite:
+    """One contact of the chain (from the mesh plan, :class:`meshes.sizing.Contact`).
+
+    left, right : body indices on the head and tail side (−1 = head wall, N = tail wall).
+    kind : "pair", "elastic", "rigid" or "none".
+    z_mm : initial axial position of the touching poles.
+    hertz_radius_mm : expected Hertz contact radius at the impact speed.
+    h_mm : element size at its poles; patch_mm : radius of its tagged patches.
+    """
+
+    left: int
+    right: int
+    kind: str
+    z_mm: float
+    hertz_radius_mm: float
+    h_mm: float
+    patch_mm: float
+
+
+@dataclass(frozen=True)
+class GmshCounts:
+    """What gmsh made (rank 0), to check the conversion: nodes, cells, elements per physical group."""
+
+    nodes: int
+    cells: int
+    cell_groups: dict  # tag -> number of cells
+    facet_groups: dict  # tag -> number of facets
+
+
+@dataclass(frozen=True)
+class FemMesh:
+    """A distributed chain mesh with its tags.
+
+    mesh : dolfinx Mesh (gdim = tdim = dim).
+    cell_tags, facet_tags : MeshTags with the numbers of :mod:`meshes.tags`.
+    dim : 2 (axisymmetric) or 3; axisymmetric : dim == 2.
+    model_fraction : modelled fraction of each sphere (3-D half 0.5, quarter 0.25, else 1).
+    contacts : (N + 1,) :class:`ContactSite`, head end first.
+    wall_size_mm : (head, tail) elastic block size, 0 where there is none.
+    gmsh_counts : :class:`GmshCounts` of the gmsh mesh.
+    """
+
+    mesh: object
+    cell_tags: object
+    facet_tags: object
+    dim: int
+    axisymmetric: bool
+    model_fraction: float
+    contacts: tuple
+    wall_size_mm: tuple
+    gmsh_counts: GmshCounts
+
+    def cells(self, tag: int) -> np.ndarray:
+        """Local cell indices (owned and ghost) carrying cell tag ``tag``."""
+        return self.cell_tags.find(tag)
+
+    def facets(self, tag: int) -> np.ndarray:
+        """Local facet indices carrying facet tag ``tag`` (may include facets shared with other ranks)."""
+        return self.facet_tags.find(tag)
+
+    def owned_counts(self, kind: str) -> dict:
+        """{tag: number of owned cells/facets}, summed over ranks: comparable with :attr:`gmsh_counts`."""
+        tags = self.cell_tags if kind == "cell" else self.facet_tags
+        dim = self.dim if kind == "cell" else self.dim - 1
+        owned = self.mesh.topology.index_map(dim).size_local
+        keep = tags.indices < owned
+        values, counts = np.unique(tags.values[keep], return_counts=True)
+        local = dict(zip(values.tolist(), counts.tolist()))
+        every = self.mesh.comm.allgather(local)
+        total: dict = {}
+        for part in every:
+            for tag, n in part.items():
+                total[tag] = total.get(tag, 0) + n
+        return dict(sorted(total.items()))
+
+
+def build_gmsh_model(gmsh, problem):
+    """ADAPTER (to be replaced by the scene layer): build ``problem``'s chain in ``gmsh.model`` with ``meshes/``.
+
+    ``meshes.sizing.plan_mesh`` takes a scene and a ``discrete.chain.Chain``, so
+    a throwaway scene is made from the problem's plain values. Returns
+    (contacts, wall_size_mm) as plain values. The caller owns the gmsh session.
+    """
+    from meshes.build import generate
+    from meshes.sizing import plan_mesh
+    from taperchain.scene import chain_of, load_scene
+
+    m = problem.material
+    material = f"{{E_GPa = {m.youngs_GPa!r}, nu = {m.poisson!r}, density_kg_m3 = {1000.0 * m.density_mg_mm3!r}}}"
+    overrides = [
+        "chain.kind=\"custom\"", f"chain.radii_mm=[{', '.join(repr(r) for r in problem.radii_mm)}]",
+        f"chain.material={material}", f"walls.head=\"{problem.head_wall}\"", f"walls.tail=\"{problem.tail_wall}\"",
+        f"impact.velocity_m_s={problem.velocity_m_s!r}", f"mesh.dim={problem.dim}",
+        f"mesh.grading={problem.grading!r}", f"mesh.patch_factor={problem.patch_factor!r}",
+        f"mesh.max_elements={problem.max_elements}",
+    ]
+    if problem.dim == 3:
+        overrides.append(f"mesh.symmetry=\"{problem.symmetry}\"")
+    for key, value in (("h_contact_mm", problem.h_contact_mm), ("h_bulk_mm", problem.h_bulk_mm),
+                       ("wall_size_mm", problem.wall_size_mm)):
+        if value is not None:
+            overrides.append(f"mesh.{key}={value!r}")
+    scene = load_scene(overrides=overrides)
+    chain = chain_of(scene)
+    plan = plan_mesh(scene, chain)
+    generate(gmsh, chain, plan)
+    contacts = tuple(ContactSite(c.left, c.right, c.kind, c.z_mm, c.radius_mm, c.h_mm, c.patch_mm) for c in plan.contacts)
+    return contacts, tuple(float(s) for s in plan.wall_size_mm)
+
+
+def gmsh_counts(model) -> GmshCounts:
+    """Nodes, cells and elements per physical group of the meshed gmsh ``model``."""
+    dim = model.getDimension()
+    tags, _, _ = model.mesh.getNodes()
+    groups = {dim: {}, dim - 1: {}}
+    for d, tag in model.getPhysicalGroups():
+        if d in groups:
+            n = 0
+            for entity in model.getEntitiesForPhysicalGroup(d, tag):
+                for element_tags in model.mesh.getElements(d, entity)[1]:
+                    n += len(element_tags)
+            groups[d][tag] = n
+    cells = sum(len(t) for t in model.mesh.getElements(dim)[1])
+    return GmshCounts(len(tags), cells, dict(sorted(groups[dim].items())), dict(sorted(groups[dim - 1].items())))
+
+
+def model_to_fem_mesh(model, comm, *, dim: int, contacts, wall_size_mm, model_fraction: float) -> FemMesh:
+    """Convert a meshed gmsh ``model`` (on rank 0; None elsewhere) with ``dolfinx.io.gmsh.model_to_mesh``."""
+    from dolfinx.io import gmsh as gmshio
+
+    counts = gmsh_counts(model) if comm.rank == 0 else None
+    data = gmshio.model_to_mesh(model, comm, 0, gdim=dim)
+    counts, contacts, wall_size_mm = comm.bcast((counts, contacts, wall_size_mm), root=0)
+    mesh = data.mesh
+    mesh.topology.create_connectivity(dim - 1, dim)
+    mesh.topology.create_connectivity(dim, 0)
+    mesh.topology.create_connectivity(dim - 1, 0)
+    return FemMesh(mesh, data.cell_tags, data.facet_tags, dim, dim == 2, model_fraction, tuple(contacts),
+                   tuple(wall_size_mm), counts)
+
+
+def fem_mesh(problem, comm) -> FemMesh:
+    """Mesh ``problem`` with gmsh on rank 0 and distribute it over ``comm``.
+
+    A failure while building (bad sizes, too many cells) is raised on every rank.
+    """
+    from meshes.session import gmsh_session
+
+    if comm.rank != 0:
+        error = comm.bcast(None, root=0)
+        if error is not None:
+            raise error
+        return model_to_fem_mesh(None, comm, dim=problem.dim, contacts=None, wall_size_mm=None,
+                                 model_fraction=problem.model_fraction)
+    with gmsh_session() as gmsh:
+        try:
+            contacts, wall_size = build_gmsh_model(gmsh, problem)
+        except Exception as exc:  # every rank must learn of it, or the others wait forever
+            comm.bcast(exc, root=0)
+            raise
+        comm.bcast(None, root=0)
+        return model_to_fem_mesh(gmsh.model, comm, dim=problem.dim, contacts=contacts, wall_size_mm=wall_size,
+                                 model_fraction=problem.model_fraction)

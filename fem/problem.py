@@ -1,0 +1,212 @@
+"""What one FEM run simulates: plain, typed, frozen values (no scene, no discrete chain).
+
+The scene layer translates a scene into a :class:`FemProblem`; the FEM core
+reads nothing else. Geometry follows ``meshes/``: the head sphere (index 0,
+the largest in a simple tapered chain) touches z = 0, the spheres touch at
+their poles along +z, and the head sphere moves at ``velocity_m_s`` towards
+the tail (+z). Walls: "elastic" (a block of the spheres' material, meshed),
+"rigid" (a plane, not meshed) or "none" (free end).
+
+Units: mm, µs, mg, kN, J; stress and moduli GPa (kN/mm²), density mg/mm³
+(1 mg/mm³ = 1000 kg/m³), speed in m/s where the name says so (1 m/s = 1e-3 mm/µs).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Literal
+
+WallKind = Literal["elastic", "rigid", "none"]
+WALL_KINDS = ("elastic", "rigid", "none")
+SYMMETRIES = ("full", "half", "quarter")
+#: How the far faces of an elastic wall block are treated (:mod:`fem.constraints`).
+WALL_FAR_KINDS = ("absorbing", "fixed", "free")
+MODEL_FRACTION = {"full": 1.0, "half": 0.5, "quarter": 0.25}
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic linear-elastic material.
+
+    density_mg_mm3 : ρ (mg/mm³); youngs_GPa : E (kN/mm²); poisson : ν.
+    """
+
+    density_mg_mm3: float
+    youngs_GPa: float
+    poisson: float
+    name: str = "custom"
+
+    def __post_init__(self):
+        if not (self.density_mg_mm3 > 0 and self.youngs_GPa > 0 and -1.0 < self.poisson < 0.5):
+            raise ValueError(f"material needs ρ > 0, E > 0, −1 < ν < 0.5 (got {self.density_mg_mm3}, "
+                             f"{self.youngs_GPa}, {self.poisson})")
+
+    @property
+    def shear_GPa(self) -> float:
+        """μ = E / (2(1 + ν))."""
+        return self.youngs_GPa / (2.0 * (1.0 + self.poisson))
+
+    @property
+    def lame_GPa(self) -> float:
+        """λ = E ν / ((1 + ν)(1 − 2ν))."""
+        nu = self.poisson
+        return self.youngs_GPa * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+
+    @property
+    def dilatational_speed_mm_us(self) -> float:
+        """c_d = √((λ + 2μ)/ρ)."""
+        return math.sqrt((self.lame_GPa + 2.0 * self.shear_GPa) / self.density_mg_mm3)
+
+    @property
+    def shear_speed_mm_us(self) -> float:
+        """c_s = √(μ/ρ)."""
+        return math.sqrt(self.shear_GPa / self.density_mg_mm3)
+
+    @property
+    def plane_modulus_GPa(self) -> float:
+        """E/(1 − ν²): the Hertz E* of this material on a rigid flat."""
+        return self.youngs_GPa / (1.0 - self.poisson**2)
+
+    @classmethod
+    def from_seed(cls, *, density_mg_mm3: float, compliance_mm2_kN: float, poisson: float, name: str = "custom"):
+        """From the seed's ρ and D = 3/2 (1 − ν²)/E (seed Table 1.1, eq. 1.5): E = 1.5 (1 − ν²)/D."""
+        return cls(density_mg_mm3, 1.5 * (1.0 - poisson**2) / compliance_mm2_kN, poisson, name)
+
+
+#: Ti6Al4V as the seed gives it (ρ = 4.42 mg/mm³, D = 0.01206 mm²/kN) with ν = 0.342: E ≈ 109.8 GPa.
+TI6AL4V = Material.from_seed(density_mg_mm3=4.42, compliance_mm2_kN=0.01206, poisson=0.342, name="Ti6Al4V")
+
+
+@dataclass(frozen=True)
+class FemProblem:
+    """One FEM run. Every field is a plain value; ``None`` means "automatic" where stated.
+
+    Geometry and material
+        radii_mm : sphere radii, head first.
+        material : :class:`Material` of the spheres (and of elastic walls).
+        head_wall, tail_wall : "elastic" | "rigid" | "none".
+        velocity_m_s : initial speed of the head sphere towards the tail (+z), m/s.
+    Model
+        dim : 2 = axisymmetric (x = r, y = z), 3 = solid.
+        symmetry : 3-D only: "full", "half" (y ≥ 0) or "quarter" (x, y ≥ 0) with symmetry planes.
+        degree : Lagrange degree of the displacement (only 1 is implemented, see :mod:`fem.mass`).
+    Mesh (:mod:`meshes.sizing`)
+        h_contact_mm : element size at the contact poles (None: a/10 of each contact's Hertz radius).
+        h_bulk_mm : bulk size (None: R/16 in 2-D, R/6 in 3-D per sphere).
+        grading : growth of the size away from a pole, dh/dd.
+        patch_factor : tagged contact patch radius / Hertz contact radius.
+        wall_size_mm : elastic wall block depth and half-width (None: 2R of the touching sphere).
+        wall_far : far faces of elastic wall blocks: "absorbing" (dashpots), "fixed" or "free".
+        max_elements : refuse meshes estimated larger.
+    Time stepping and contact
+        dt_safety : time step = dt_safety × the estimated stable step (:mod:`fem.timestep`).
+        timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
+        penalty_factor : penalty ε = penalty_factor · E / h_contact (kN/mm³), :mod:`fem.contact`.
+        max_penetration_fraction : stop when a contact penetrates more than this × its Hertz δ_max.
+    Output
+        duration_us : simulated time.
+        sample_interval_us : interval of the time series.
+        force_window_us : width of the moving window that de-noises contact forces.
+        field_interval_us : interval of the VTX/XDMF fields (None: no fields).
+        field_dir : directory for the field files (needed when field_interval_us is set).
+    """
+
+    radii_mm: tuple
+    material: Material = TI6AL4V
+    head_wall: WallKind = "none"
+    tail_wall: WallKind = "none"
+    velocity_m_s: float = 10.0
+    dim: int = 2
+    symmetry: str = "full"
+    degree: int = 1
+    h_contact_mm: float | None = None
+    h_bulk_mm: float | None = None
+    grading: float = 0.3
+    patch_factor: float = 3.0
+    wall_size_mm: float | None = None
+    wall_far: str = "absorbing"
+    max_elements: int = 5_000_000
+    dt_safety: float = 0.9
+    timestep_us: float | None = None
+    penalty_factor: float = 5.0
+    max_penetration_fraction: float = 0.5
+    duration_us: float = 100.0
+    sample_interval_us: float = 0.05
+    force_window_us: float = 0.5
+    field_interval_us: float | None = None
+    field_dir: str | None = None
+
+    def __post_init__(self):
+        radii = tuple(float(r) for r in self.radii_mm)
+        object.__setattr__(self, "radii_mm", radii)
+        _check(len(radii) >= 1 and all(r > 0 and math.isfinite(r) for r in radii), "radii_mm", "needs ≥ 1 radius, all > 0", radii)
+        for name in ("head_wall", "tail_wall"):
+            _check(getattr(self, name) in WALL_KINDS, name, f"one of {WALL_KINDS}", getattr(self, name))
+        _check(self.dim in (2, 3), "dim", "2 (axisymmetric) or 3", self.dim)
+        _check(self.symmetry in SYMMETRIES, "symmetry", f"one of {SYMMETRIES}", self.symmetry)
+        _check(self.dim == 3 or self.symmetry == "full", "symmetry", "only for dim = 3 (2-D is axisymmetric)", self.symmetry)
+        _check(self.degree == 1, "degree", "1 (P2 needs a lumping with positive vertex masses: not implemented)", self.degree)
+        _check(self.wall_far in WALL_FAR_KINDS, "wall_far", f"one of {WALL_FAR_KINDS}", self.wall_far)
+        _check(self.velocity_m_s > 0, "velocity_m_s", "> 0", self.velocity_m_s)
+        _check(0 < self.dt_safety <= 1, "dt_safety", "in (0, 1]", self.dt_safety)
+        _check(self.penalty_factor > 0, "penalty_factor", "> 0", self.penalty_factor)
+        _check(self.max_penetration_fraction > 0, "max_penetration_fraction", "> 0", self.max_penetration_fraction)
+        _check(self.duration_us > 0, "duration_us", "> 0", self.duration_us)
+        _check(self.sample_interval_us > 0, "sample_interval_us", "> 0", self.sample_interval_us)
+        _check(self.force_window_us >= 0, "force_window_us", "≥ 0", self.force_window_us)
+        for name in ("h_contact_mm", "h_bulk_mm", "wall_size_mm", "timestep_us", "field_interval_us"):
+            value = getattr(self, name)
+            _check(value is None or value > 0, name, "> 0 or None", value)
+        _check(self.field_interval_us is None or self.field_dir is not None, "field_dir",
+               "needed when field_interval_us is set", self.field_dir)
+
+    @property
+    def spheres(self) -> int:
+        return len(self.radii_mm)
+
+    @property
+    def model_fraction(self) -> float:
+        """Fraction of each sphere that is modelled (3-D half/quarter), 1 otherwise."""
+        return MODEL_FRACTION[self.symmetry] if self.dim == 3 else 1.0
+
+    @property
+    def velocity_mm_us(self) -> float:
+        return self.velocity_m_s / 1000.0
+
+    @property
+    def masses_mg(self) -> tuple:
+        """Full-sphere masses 4/3 π R³ ρ."""
+        return tuple(4.0 / 3.0 * math.pi * r**3 * self.material.density_mg_mm3 for r in self.radii_mm)
+
+    @property
+    def centres_mm(self) -> tuple:
+        """Initial centres on the axis, head sphere touching z = 0."""
+        z, out = 0.0, []
+        for r in self.radii_mm:
+            out.append(z + r)
+            z += 2.0 * r
+        return tuple(out)
+
+    @property
+    def length_mm(self) -> float:
+        return 2.0 * sum(self.radii_mm)
+
+    @property
+    def ke_in_J(self) -> float:
+        """½ m_head v² (full sphere)."""
+        return 0.5 * self.masses_mg[0] * self.velocity_mm_us**2
+
+    def replace(self, **changes) -> "FemProblem":
+        """A copy with some fields changed (validated again); unknown names fail."""
+        known = {f.name for f in fields(self)}
+        unknown = set(changes) - known
+        if unknown:
+            raise TypeError(f"FemProblem has no field {sorted(unknown)[0]!r}")
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return FemProblem(**values)
+
+
+def _check(ok: bool, name: str, need: str, got) -> None:
+    if not ok:
+        raise ValueError(f"FemProblem.{name}: must be {need} (got {got!r})")
