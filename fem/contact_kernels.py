@@ -35,7 +35,7 @@ import numpy as np
 STAT_FORCE, STAT_ENERGY, STAT_PENETRATION, STAT_ACTIVE = 0, 1, 2, 3
 N_STATS = 4
 #: A foot point counts as inside a facet down to this (negative) shape-function value.
-INSIDE_TOL = 1e-3
+INSIDE_TOL = 0.05
 #: Bins per transverse axis, at most.
 MAX_BINS = 256
 PASS_FACET, PASS_PLANE = 0, 1

@@ -66,35 +66,65 @@ def forms(V, material, *, axisymmetric: bool):
 
 
 def assemble_stiffness(V, material, *, axisymmetric: bool) -> BlockCSR:
-    """K (owned block rows × local node columns, kN/mm) assembled by dolfinx, ghost rows accumulated."""
+    """K of the rank's own cells (kN/mm): all local rows (owned and ghost) × local node columns.
+
+    Not accumulated over ranks: a ghost row holds this rank's cells' share, so
+    f = K_loc·u followed by a reverse scatter (add) gives the complete owned rows
+    (:class:`ElasticForce`). Every column is then a local node of ``V`` (the
+    pattern's extra off-rank columns carry no local value and are dropped).
+    """
     from dolfinx import fem, la
 
     bilinear, _, _ = forms(V, material, axisymmetric=axisymmetric)
     A = fem.assemble_matrix(fem.form(bilinear), block_mode=la.BlockMode.compact)
-    A.scatter_reverse()
     bs = V.dofmap.index_map_bs
-    n_owned = V.dofmap.index_map.size_local
-    n_cols = n_owned + V.dofmap.index_map.num_ghosts
-    indptr = np.asarray(A.indptr[: n_owned + 1], dtype=np.int64).copy()
-    nnz = int(indptr[-1])
-    indices = np.asarray(A.indices[:nnz], dtype=np.int32).copy()
-    data = np.asarray(A.data[: nnz * bs * bs]).reshape(nnz, bs, bs).copy()
-    return BlockCSR(indptr, indices, data, n_cols)
+    imap = V.dofmap.index_map
+    n_local = imap.size_local + imap.num_ghosts
+    column_ghosts = A.index_map(1).ghosts
+    if not np.array_equal(column_ghosts[: imap.num_ghosts], imap.ghosts):
+        raise RuntimeError("matrix column ghosts do not start with the space's ghosts")
+    indptr = np.asarray(A.indptr[: n_local + 1], dtype=np.int64)
+    indices = np.asarray(A.indices[: indptr[-1]])
+    data = np.asarray(A.data[: indptr[-1] * bs * bs]).reshape(-1, bs, bs)
+    keep = indices < n_local
+    if np.any(data[~keep] != 0.0):
+        raise RuntimeError("a local row has a value in a column that is not a local node")
+    kept = np.concatenate(([0], np.cumsum(keep)))
+    new_indptr = kept[indptr].astype(np.int64)
+    return BlockCSR(new_indptr, indices[keep].astype(np.int32).copy(), data[keep].copy(), n_local)
 
 
 class ElasticForce:
-    """f_int = K·u (an :class:`fem.internal_force.InternalForce`)."""
+    """f_int = K·u (an :class:`fem.internal_force.InternalForce`).
 
-    def __init__(self, stiffness: BlockCSR):
+    Serial: one block-CSR mat-vec into ``out``. Parallel: the mat-vec of the
+    rank's cells over owned and ghost rows, a reverse scatter (add) of the
+    ghost rows to their owners, and a copy of the owned rows into ``out``.
+    """
+
+    def __init__(self, stiffness: BlockCSR, V):
+        from dolfinx import la
+
         self.stiffness = stiffness
-        self._scratch = np.zeros(stiffness.n_rows * stiffness.bs)
+        bs = stiffness.bs
+        self.n_owned = V.dofmap.index_map.size_local
+        self.parallel = V.mesh.comm.size > 1
+        self._vector = la.vector(V.dofmap.index_map, bs)
+        self._add = la.InsertMode.add
+        self._scratch = np.zeros(self.n_owned * bs)
 
     def force(self, u: np.ndarray, out: np.ndarray) -> None:
-        self.stiffness.matvec(u, out)
+        if not self.parallel:
+            self.stiffness.matvec(u, out)
+            return
+        f = self._vector
+        self.stiffness.matvec(u, f.array)
+        f.scatter_reverse(self._add)
+        out[:] = f.array[: len(out)]
 
     def energy(self, u: np.ndarray) -> np.ndarray:
         """(n_owned,) ½ u_i·(K u)_i per node: sums over a body to ½ uᵀKu of that body (bodies share no node)."""
-        self.stiffness.matvec(u, self._scratch)
-        out = np.empty(self.stiffness.n_rows)
+        self.force(u, self._scratch)
+        out = np.empty(self.n_owned)
         half_dot_by_node(u, self._scratch, self.stiffness.bs, out)
         return out

@@ -30,7 +30,7 @@ import time
 import numba
 import numpy as np
 
-from .contact_kernels import STAT_FORCE, STAT_PENETRATION
+from .contact_kernels import STAT_ACTIVE, STAT_FORCE, STAT_PENETRATION
 
 
 class SimulationStopped(RuntimeError):
@@ -77,6 +77,31 @@ def accelerate_kick(f, patch_force, own_local, own_canonical, dash_nodes, dash_c
     return power
 
 
+@numba.njit(cache=True)
+def contact_bookkeeping(stats, before, impulse, dt, t_us, first_on, open_since, first_off, hold_us, limit):
+    """Per contact, each step: trapezoid impulse; the first closing time, and the first opening that
+    lasts ``hold_us`` (so one node leaving and re-entering does not end a contact). ``before`` holds
+    the previous step's forces and is updated. Returns the contact most over its penetration limit, or −1."""
+    worst, where = 1.0, -1
+    for k in range(stats.shape[0]):
+        force = stats[k, STAT_FORCE]
+        impulse[k] += 0.5 * dt * (before[k] + force)
+        before[k] = force
+        if stats[k, STAT_ACTIVE] > 0:
+            if np.isnan(first_on[k]):
+                first_on[k] = t_us - dt
+            open_since[k] = np.nan
+        elif not np.isnan(first_on[k]) and np.isnan(first_off[k]):
+            if np.isnan(open_since[k]):
+                open_since[k] = t_us
+            elif t_us - open_since[k] >= hold_us:
+                first_off[k] = open_since[k]
+        ratio = stats[k, STAT_PENETRATION] / limit[k]
+        if ratio > worst:
+            worst, where = ratio, k
+    return where
+
+
 class CentralDifference:
     """The explicit integrator. State: ``u_vector`` (a dolfinx la.Vector, ghosts), v, a; time ``t_us``.
 
@@ -86,7 +111,7 @@ class CentralDifference:
     """
 
     def __init__(self, *, u_vector, v0, mass_inv, internal, contact, dashpots, dt_us: float, bs: int,
-                 penetration_limit_mm=None, contact_bodies=()):
+                 penetration_limit_mm=None, open_hold_us: float = 0.5):
         self.u_vector = u_vector
         self.u = u_vector.array
         self.v = np.array(v0, dtype=float)
@@ -106,14 +131,19 @@ class CentralDifference:
             self.dash_nodes, self.dash_c = dashpots.nodes, dashpots.matrices
         n_contacts = 0 if contact is None else len(contact.contacts)
         self.limit = np.full(n_contacts, np.inf) if penetration_limit_mm is None else np.asarray(penetration_limit_mm)
-        self.contact_bodies = contact_bodies
+        self.open_hold_us = open_hold_us
         self.impulse = np.zeros(n_contacts)  # ∫ F dt per contact, kN·µs (model units)
+        self.first_on_us = np.full(n_contacts, np.nan)  # step at which each contact first closed (its start)
+        self.first_off_us = np.full(n_contacts, np.nan)  # first step it was open again (for ≥ open_hold_us)
+        self._open_since = np.full(n_contacts, np.nan)
         self.absorbed_J = 0.0
         self.kernel_s = 0.0
         self._empty_patch = np.zeros((0, bs))
         self._empty_index = np.zeros(0, np.int32)
-        self._force_now = np.zeros(n_contacts)
         self._acceleration(0.0)
+        self._before = self.contact_force.copy()
+        if contact is not None:
+            self.first_on_us[contact.stats[:, STAT_ACTIVE] > 0] = 0.0
 
     def _acceleration(self, dt_half: float) -> float:
         """Forces at the current u → a; then v += dt_half·a (dt_half = ½Δt, or 0 at the start)."""
@@ -140,24 +170,22 @@ class CentralDifference:
         has_contact = self.contact is not None and len(self.impulse) > 0
         try:
             for _ in range(n_steps):
-                if has_contact:
-                    before = self.contact.stats[:, STAT_FORCE].copy()
                 kick_drift(self.u, self.v, self.a, dt)
                 power = self._acceleration(0.5 * dt)
                 self.absorbed_J += power * dt
                 self.steps += 1
                 self.t_us = self.steps * dt
                 if has_contact:
-                    stats = self.contact.stats
-                    self.impulse += 0.5 * dt * (before + stats[:, STAT_FORCE])
-                    if np.any(stats[:, STAT_PENETRATION] > self.limit):
-                        self._stop_penetration()
+                    bad = contact_bookkeeping(self.contact.stats, self._before, self.impulse, dt, self.t_us,
+                                              self.first_on_us, self._open_since, self.first_off_us,
+                                              self.open_hold_us, self.limit)
+                    if bad >= 0:
+                        self._stop_penetration(bad)
         finally:
             self.kernel_s += time.perf_counter() - start
 
-    def _stop_penetration(self):
+    def _stop_penetration(self, k: int):
         stats = self.contact.stats
-        k = int(np.argmax(stats[:, STAT_PENETRATION] / self.limit))
         c = self.contact.contacts[k]
         sphere = c.right if c.left < 0 else c.left
         raise SimulationStopped("penetration", t_us=self.t_us, sphere=sphere,

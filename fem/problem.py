@@ -124,7 +124,7 @@ class FemProblem:
     grading: float = 0.3
     patch_factor: float = 3.0
     wall_size_mm: float | None = None
-    wall_far: str = "absorbing"
+    wall_far: str = "fixed"
     max_elements: int = 5_000_000
     dt_safety: float = 0.9
     timestep_us: float | None = None

@@ -40,7 +40,8 @@ class FemResult:
     kinetic_J, strain_J, contact_J, absorbed_J, total_J, momentum_mg_mm_us (n,).
     contacts : (n_contacts,) (left, right, kind) of the resolved contacts.
     Scalars: E_K, t_peak_us (first peak of the tail's translational KE / KE_in),
-    F_out_kN, t_F_out_us (first peak of the smoothed tail-wall force), KE_in_J,
+    F_out_kN, t_F_out_us (first peak of the smoothed tail-wall force), KE_in_J (the head sphere's
+    initial kinetic energy with the mesh's masses), first_contact_us ((closed, opened) per contact),
     energy_error, momentum_error (free ends only), steps, dt_us, stable_dt_us,
     elements, dofs, kernel_s (time in the step loop), wall_s (whole run).
     """
@@ -48,6 +49,7 @@ class FemResult:
     problem: FemProblem
     series: dict = field(default_factory=dict)
     contacts: tuple = ()
+    first_contact_us: tuple = ()
     E_K: float | None = None
     t_peak_us: float | None = None
     F_out_kN: float | None = None
@@ -79,8 +81,10 @@ class FemResult:
         return [c[:2] for c in self.contacts].index((left, right))
 
     def contact_time_us(self, k: int) -> float | None:
-        """Duration of contact k's first closure, from its smoothed force (kN > 1e-3 of its peak)."""
-        return contact_duration(self.t_us, self.series["contact_force_smooth_kN"][:, k])
+        """Duration of contact k's first closure: from the step it closed to the step it opened (±Δt);
+        an opening counts once it has lasted force_window_us (single nodes flickering do not end it)."""
+        on, off = self.first_contact_us[k]
+        return None if math.isnan(off) else float(off - on)
 
     def peak_force_kN(self, k: int) -> float:
         """Largest smoothed force of contact k."""
@@ -147,7 +151,7 @@ class _Model:
         free[fixed] = False
         self.free = free
         inv *= free[: layout.n_owned * bs]
-        self.internal = ElasticForce(self.stiffness)
+        self.internal = ElasticForce(self.stiffness, layout.V)
         self.contact = PenaltyContact(fm, layout, problem)
         if len(self.contact.contacts) == 0:
             self.contact = None
@@ -165,7 +169,7 @@ class _Model:
             self.hertz_overlap_mm = np.array(hertz_overlaps_mm(problem, sites))
         self.integrator = CentralDifference(u_vector=self.u_fn.x, v0=v0, mass_inv=inv, internal=self.internal,
                                             contact=self.contact, dashpots=dashpots, dt_us=self.dt, bs=bs,
-                                            penetration_limit_mm=limits)
+                                            penetration_limit_mm=limits, open_hold_us=problem.force_window_us)
         self.n_bodies = problem.spheres + 2
         imap = fm.mesh.topology.index_map(fm.dim)
         self.n_cells_owned = imap.size_local
@@ -249,14 +253,17 @@ def _assemble_result(model: _Model, recorder: _Recorder, wall_s: float, interrup
         "momentum_mg_mm_us": momentum.sum(axis=1),
     }
     contacts = tuple((c.left, c.right, c.kind) for c in model.contact.contacts) if model.contact is not None else ()
-    result = FemResult(p, series, contacts, KE_in_J=p.ke_in_J, steps=model.integrator.steps, dt_us=model.dt,
+    it = model.integrator
+    first = tuple(zip(it.first_on_us.tolist(), it.first_off_us.tolist()))
+    ke_in = float(ke[0, 0]) if len(t) else p.ke_in_J
+    result = FemResult(p, series, contacts, first, KE_in_J=ke_in, steps=model.integrator.steps, dt_us=model.dt,
                        stable_dt_us=model.step.stable_us, elements=model.elements, dofs=model.dofs, nodes=model.nodes,
                        kernel_s=model.integrator.kernel_s, wall_s=wall_s, interrupted=interrupted)
     if len(t) == 0:
         return result
-    result.energy_error = energy_error(total, p.ke_in_J)
+    result.energy_error = energy_error(total, total[0])
     if p.head_wall == "none" and p.tail_wall == "none":
-        p0 = p.masses_mg[0] * p.velocity_mm_us
+        p0 = momentum[0, 0]
         result.momentum_error = float(np.max(np.abs(series["momentum_mg_mm_us"] - p0)) / p0)
     if n_contacts:
         result.max_penetration_fraction = float(np.max(series["penetration_mm"] / model.hertz_overlap_mm[None, :]))
@@ -264,16 +271,16 @@ def _assemble_result(model: _Model, recorder: _Recorder, wall_s: float, interrup
     if n == 1:
         result.E_K, result.t_peak_us = 1.0, 0.0
     else:
-        t_peak, value, plateau = first_peak(t, tail_ke, threshold=PEAK_THRESHOLD * p.ke_in_J)
+        t_peak, value, plateau = first_peak(t, tail_ke, threshold=PEAK_THRESHOLD * ke_in)
         if value is not None:
-            result.E_K, result.t_peak_us = value / p.ke_in_J, t_peak
+            result.E_K, result.t_peak_us = value / ke_in, t_peak
             if plateau:
                 result.warnings.append("the tail sphere's kinetic energy had not fallen after its peak by the end of the "
                                        "run (a free tail sphere flying off: E_K is its plateau)")
         else:
             result.warnings.append("no first peak of the tail sphere's kinetic energy in the simulated time")
     if p.tail_wall != "none" and n_contacts:
-        k = [c[:2] for c in contacts].index((n - 1, n))
+        k = result.contact_index(n - 1, n)
         f_s = series["contact_force_smooth_kN"][:, k]
         t_f, f_peak, plateau = first_peak(t, f_s, threshold=PEAK_THRESHOLD * max(f_s.max(), 1e-300))
         if f_peak is not None and not plateau:

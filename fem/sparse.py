@@ -9,7 +9,8 @@ needs only x with current ghosts::
     y[bs·i + a] = Σ_{k ∈ row i} Σ_b A_k[a, b] · x[bs·indices[k] + b]
 
 One index load per block instead of per entry is what makes this faster than
-the scalar CSR (bs = 2: 4 values per index, bs = 3: 9).
+the scalar CSR (bs = 2: 4 values per index, bs = 3: 9). The rows may be all
+local rows (owned and ghost, :func:`fem.elastic.assemble_stiffness`).
 
 Arrays: indptr (n_rows + 1,) int64, indices (n_blocks,) int32, data (n_blocks, bs, bs) float64.
 """
@@ -23,7 +24,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class BlockCSR:
-    """Owned block rows of a square block matrix: n_rows × n_cols nodes, bs × bs blocks."""
+    """Block rows of a block matrix: n_rows × n_cols nodes, bs × bs blocks."""
 
     indptr: np.ndarray
     indices: np.ndarray
