@@ -61,7 +61,7 @@ class ActiveContact:
     head_tag: int | None
     tail_tag: int | None
     penalty: float
-    d_search_mm: float
+    d_search_mm: float  # gaps beyond ±d_search are ignored: twice the penetration at which the run stops
 
 
 def contact_tags(site, spheres: int) -> tuple:
@@ -90,7 +90,7 @@ class PenaltyContact:
             s = sites[k]
             self.contacts.append(ActiveContact(k, s.kind, s.left, s.right, *contact_tags(s, self.spheres),
                                                problem.penalty_factor * E / s.h_mm,
-                                               2.0 * s.h_mm + _hertz_overlap(problem, s)))
+                                               2.0 * problem.max_penetration_fraction * _hertz_overlap(problem, s)))
         self._build_passes(problem)
         bs = layout.bs
         self.x = np.zeros((self.exchange.size, bs))

@@ -19,9 +19,10 @@ are O(g/h) of the contact energy). Node on a rigid plane (point z₀, normal ±z
 g = ±(z_s − z₀), f_s = ε A_s (−g) n, the wall takes the reaction.
 
 The search is bucketed: every master facet's transverse bounding box (x in
-2-D, (x, y) in 3-D, inflated by d_search) is binned on a uniform grid built
-from the current coordinates each step, and a slave node tests only the
-facets of its bin, so a pass costs O(slave nodes + facets).
+2-D, (x, y) in 3-D, inflated by d_search) is binned on a uniform grid (bins
+of the mean facet size) built from the current coordinates each step; a slave
+node tests only the facets of its bin whose inflated box, axial extent
+included, holds it, so a pass costs O(slave nodes + facets).
 
 Per-contact statistics written by :func:`contact_forces` (columns of ``stats``):
 STAT_FORCE force transmitted in +z across the contact (on its tail side), kN;
@@ -41,63 +42,97 @@ MAX_BINS = 256
 PASS_FACET, PASS_PLANE = 0, 1
 
 
-@numba.njit(cache=True)
-def _facet_box(x, facets, f, d_search, box):
-    """Transverse bounding box of facet f, inflated by d_search: box = (x0, x1, y0, y1)."""
+@numba.njit(cache=True, inline="always")
+def _facet_box(x, facets, frames, f, d_search, box):
+    """Box of the points whose foot point can fall on facet f with |g| < d_search:
+    box = (x0, x1, y0, y1, z0, z1) (2-D: y = 0, z = x[1]). Transversally the facet's box grows by
+    d_search·|n_t| (n_t: the normal's transverse part) + 2·INSIDE_TOL·its size, axially by d_search."""
     bs = x.shape[1]
-    box[0] = box[2] = 1e300
-    box[1] = box[3] = -1e300
+    box[0] = box[2] = box[4] = 1e300
+    box[1] = box[3] = box[5] = -1e300
     for k in range(bs):
-        p = x[facets[f, k]]
-        box[0] = min(box[0], p[0])
-        box[1] = max(box[1], p[0])
+        p = facets[f, k]
+        box[0] = min(box[0], x[p, 0])
+        box[1] = max(box[1], x[p, 0])
+        box[4] = min(box[4], x[p, bs - 1])
+        box[5] = max(box[5], x[p, bs - 1])
         if bs == 3:
-            box[2] = min(box[2], p[1])
-            box[3] = max(box[3], p[1])
-    box[0] -= d_search
-    box[1] += d_search
+            box[2] = min(box[2], x[p, 1])
+            box[3] = max(box[3], x[p, 1])
+    size = max(box[1] - box[0], box[5] - box[4])
     if bs == 3:
-        box[2] -= d_search
-        box[3] += d_search
+        size = max(size, box[3] - box[2])
+        tilt = np.sqrt(frames[f, 0] ** 2 + frames[f, 1] ** 2)
+    else:
+        tilt = abs(frames[f, 0])
+    margin = d_search * tilt + 2.0 * INSIDE_TOL * size
+    box[0] -= margin
+    box[1] += margin
+    box[4] -= d_search
+    box[5] += d_search
+    if bs == 3:
+        box[2] -= margin
+        box[3] += margin
     else:
         box[2] = 0.0
         box[3] = 0.0
+    return margin
 
 
 @numba.njit(cache=True)
-def _project(x, facets, f, xs, out_n, out_w):
-    """Gap of point xs on facet f; fills its outward normal out_n and shape weights out_w; returns g."""
+def facet_frames(x, facets, frames):
+    """Per facet (n_f, 12): outward unit normal (0:3), and for 3-D the edges e₁, e₂ (3:9) and the
+    inverse Gram matrix entries (9:12) that give the barycentric coordinates of a foot point."""
     bs = x.shape[1]
-    p1 = x[facets[f, 0]]
-    p2 = x[facets[f, 1]]
+    for f in range(facets.shape[0]):
+        a, b = facets[f, 0], facets[f, 1]
+        if bs == 2:
+            t0, t1 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+            length2 = t0 * t0 + t1 * t1
+            length = np.sqrt(length2)
+            frames[f, 0], frames[f, 1] = t1 / length, -t0 / length
+            frames[f, 3], frames[f, 4] = t0 / length2, t1 / length2
+            continue
+        c = facets[f, 2]
+        e10, e11, e12 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+        e20, e21, e22 = x[c, 0] - x[a, 0], x[c, 1] - x[a, 1], x[c, 2] - x[a, 2]
+        c0 = e11 * e22 - e12 * e21
+        c1 = e12 * e20 - e10 * e22
+        c2 = e10 * e21 - e11 * e20
+        area2 = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        frames[f, 0], frames[f, 1], frames[f, 2] = c0 / area2, c1 / area2, c2 / area2
+        frames[f, 3], frames[f, 4], frames[f, 5] = e10, e11, e12
+        frames[f, 6], frames[f, 7], frames[f, 8] = e20, e21, e22
+        a11 = e10 * e10 + e11 * e11 + e12 * e12
+        a12 = e10 * e20 + e11 * e21 + e12 * e22
+        a22 = e20 * e20 + e21 * e21 + e22 * e22
+        det = a11 * a22 - a12 * a12
+        frames[f, 9], frames[f, 10], frames[f, 11] = a22 / det, -a12 / det, a11 / det
+
+
+@numba.njit(cache=True, inline="always")
+def _project(x, facets, frames, f, xs, d_search, out_w):
+    """Gap g of point xs on facet f (normal in frames[f, :bs]); fills the shape weights out_w.
+    Returns 1e300 when |g| ≥ d_search (weights then not computed)."""
+    bs = x.shape[1]
+    a = facets[f, 0]
     if bs == 2:
-        t0, t1 = p2[0] - p1[0], p2[1] - p1[1]
-        length2 = t0 * t0 + t1 * t1
-        length = np.sqrt(length2)
-        d0, d1 = xs[0] - p1[0], xs[1] - p1[1]
-        xi = (d0 * t0 + d1 * t1) / length2
-        out_n[0], out_n[1] = t1 / length, -t0 / length
+        d0, d1 = xs[0] - x[a, 0], xs[1] - x[a, 1]
+        g = d0 * frames[f, 0] + d1 * frames[f, 1]
+        if g <= -d_search or g >= d_search:
+            return 1e300
+        xi = d0 * frames[f, 3] + d1 * frames[f, 4]
         out_w[0], out_w[1] = 1.0 - xi, xi
-        return d0 * out_n[0] + d1 * out_n[1]
-    p3 = x[facets[f, 2]]
-    e1 = p2 - p1
-    e2 = p3 - p1
-    c0 = e1[1] * e2[2] - e1[2] * e2[1]
-    c1 = e1[2] * e2[0] - e1[0] * e2[2]
-    c2 = e1[0] * e2[1] - e1[1] * e2[0]
-    area2 = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-    out_n[0], out_n[1], out_n[2] = c0 / area2, c1 / area2, c2 / area2
-    d = xs - p1
-    g = d[0] * out_n[0] + d[1] * out_n[1] + d[2] * out_n[2]
-    q = d - g * out_n
-    a11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]
-    a12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]
-    a22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]
-    b1 = q[0] * e1[0] + q[1] * e1[1] + q[2] * e1[2]
-    b2 = q[0] * e2[0] + q[1] * e2[1] + q[2] * e2[2]
-    det = a11 * a22 - a12 * a12
-    beta = (a22 * b1 - a12 * b2) / det
-    gamma = (a11 * b2 - a12 * b1) / det
+        return g
+    d0, d1, d2 = xs[0] - x[a, 0], xs[1] - x[a, 1], xs[2] - x[a, 2]
+    n0, n1, n2 = frames[f, 0], frames[f, 1], frames[f, 2]
+    g = d0 * n0 + d1 * n1 + d2 * n2
+    if g <= -d_search or g >= d_search:
+        return 1e300
+    b1 = d0 * frames[f, 3] + d1 * frames[f, 4] + d2 * frames[f, 5]  # (d − g n)·e = d·e (n ⟂ e)
+    b2 = d0 * frames[f, 6] + d1 * frames[f, 7] + d2 * frames[f, 8]
+    beta = frames[f, 9] * b1 + frames[f, 10] * b2
+    gamma = frames[f, 10] * b1 + frames[f, 11] * b2
     out_w[0], out_w[1], out_w[2] = 1.0 - beta - gamma, beta, gamma
     return g
 
@@ -109,17 +144,20 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, st
     nf = facets.shape[0]
     if nf == 0 or len(slave_nodes) == 0:
         return
-    boxes = np.empty((nf, 4))
-    box = np.empty(4)
+    frames = np.empty((nf, 12))
+    facet_frames(x, facets, frames)
+    boxes = np.empty((nf, 6))
+    box = np.empty(6)
     gx0, gx1, gy0, gy1 = 1e300, -1e300, 1e300, -1e300
     extent = 0.0
     for f in range(nf):
-        _facet_box(x, facets, f, d_search, box)
-        boxes[f] = box
+        margin = _facet_box(x, facets, frames, f, d_search, box)
+        for k in range(6):
+            boxes[f, k] = box[k]
         gx0, gx1 = min(gx0, box[0]), max(gx1, box[1])
         gy0, gy1 = min(gy0, box[2]), max(gy1, box[3])
-        extent += box[1] - box[0]
-    cell = extent / nf
+        extent += box[1] - box[0] - 2.0 * margin
+    cell = max(0.5 * extent / nf, 1e-9)
     nx = min(int((gx1 - gx0) / cell) + 1, MAX_BINS)
     ny = min(int((gy1 - gy0) / cell) + 1, MAX_BINS) if bs == 3 else 1
     cx = (gx1 - gx0) / nx + 1e-300
@@ -142,13 +180,14 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, st
             for j in range(j0, j1 + 1):
                 members[fill[i * ny + j]] = f
                 fill[i * ny + j] += 1
-    n = np.empty(bs)
     w = np.empty(bs)
     best_n = np.empty(bs)
     best_w = np.empty(bs)
+    xs = np.empty(bs)
     for k in range(len(slave_nodes)):
         s = slave_nodes[k]
-        xs = x[s]
+        for a in range(bs):
+            xs[a] = x[s, a]
         if xs[0] < gx0 or xs[0] > gx1 or (bs == 3 and (xs[1] < gy0 or xs[1] > gy1)):
             continue
         i = min(int((xs[0] - gx0) / cx), nx - 1)
@@ -163,17 +202,22 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, st
                 continue
             if bs == 3 and (xs[1] < boxes[f, 2] or xs[1] > boxes[f, 3]):
                 continue
-            g = _project(x, facets, f, xs, n, w)
+            if xs[bs - 1] < boxes[f, 4] or xs[bs - 1] > boxes[f, 5]:
+                continue
+            g = _project(x, facets, frames, f, xs, d_search, w)
+            if g == 1e300:
+                continue
             for a in range(bs):
                 if w[a] < -INSIDE_TOL:
                     inside = False
-            if not inside or g <= -d_search or g >= d_search:
+            if not inside:
                 continue
             if best_f < 0 or g > best_g:
                 best_g = g
                 best_f = f
-                best_n[:] = n
-                best_w[:] = w
+                for a in range(bs):
+                    best_n[a] = frames[f, a]
+                    best_w[a] = w[a]
         if best_f < 0 or best_g >= 0.0:
             continue
         total = 0.0
