@@ -8,10 +8,9 @@ import pytest
 from mesh_helpers import COARSE_2D, COARSE_3D
 
 from meshes.command import build
-from meshes.export import CELL_TYPES, to_dolfinx
+from meshes.export import CELL_TYPES
 from meshes.sizing import plan_mesh
 from taperchain.cli import main as cli_main
-from taperchain.errors import UnavailableError
 from taperchain.scene import chain_of, load_scene
 
 
@@ -49,8 +48,11 @@ def test_msh_and_xdmf_read_back_with_the_counts_and_tags_of_gmsh(tmp_path, overr
 
 
 def test_gmshio_conversion_gives_the_same_counts_or_says_why_it_cannot(tmp_path):
-    # dolfinx ≥ 0.9 is not installable on Debian 12: there the path must report
-    # itself unavailable; with dolfinx (Debian 13) the counts must match gmsh's.
+    # The live gmsh model converts with DOLFINx 0.11's dolfinx.io.gmsh (fem.mesh): the cell and
+    # node counts and the count of every physical group must be gmsh's own.
+    from mpi4py import MPI
+
+    from fem.mesh import model_to_fem_mesh
     from meshes.build import generate
     from meshes.session import gmsh_session
     from meshes.stats import measure
@@ -61,14 +63,14 @@ def test_gmshio_conversion_gives_the_same_counts_or_says_why_it_cannot(tmp_path)
     with gmsh_session() as gmsh:
         chain_mesh, _ = generate(gmsh, chain, plan)
         stats = measure(gmsh.model, chain_mesh, plan, chain)
-        try:
-            mesh, cell_tags, facet_tags = to_dolfinx(gmsh.model, gdim=2)
-        except UnavailableError as exc:
-            assert "dolfinx" in str(exc)
-            return
+        fem_mesh = model_to_fem_mesh(gmsh.model, MPI.COMM_WORLD, dim=2, contacts=(), wall_size_mm=(0.0, 0.0),
+                                     model_fraction=1.0)
+    mesh = fem_mesh.mesh
     assert mesh.topology.index_map(2).size_global == stats.cells
     assert mesh.geometry.index_map().size_global == stats.nodes
-    assert _counts_by_tag(cell_tags.values) == {t: stats.group_counts[n] for n, (d, t) in chain_mesh.groups.items() if d == 2}
+    by_dim = {d: {t: stats.group_counts[n] for n, (dd, t) in chain_mesh.groups.items() if dd == d} for d in (1, 2)}
+    assert fem_mesh.owned_counts("cell") == by_dim[2]
+    assert fem_mesh.owned_counts("facet") == by_dim[1]
 
 
 def test_same_scene_gives_identical_files(tmp_path):
