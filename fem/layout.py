@@ -75,7 +75,7 @@ def node_layout(fem_mesh, spheres: int) -> NodeLayout:
     index_map = V.dofmap.index_map
     n_owned, n_local = index_map.size_local, index_map.size_local + index_map.num_ghosts
     cell_nodes = np.asarray(V.dofmap.list, dtype=np.int32)
-    geometry_cells = np.asarray(mesh.geometry.dofmap)
+    geometry_cells = np.asarray(mesh.geometry.dofmaps[0])
     if cell_nodes.shape != geometry_cells.shape:
         raise RuntimeError("P1 space and mesh geometry differ in layout (expected straight-sided P1 cells)")
     geometry_to_node = np.full(mesh.geometry.x.shape[0], -1, dtype=np.int32)

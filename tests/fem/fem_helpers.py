@@ -1,0 +1,54 @@
+"""Shared set-ups of the FEM tests: CI-sized problems, the discrete reference, MPI launches."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import fem  # noqa: F401  (dolfinx_solver first)
+from fem.problem import TI6AL4V, FemProblem
+
+ROOT = Path(__file__).resolve().parents[2]
+MPIEXEC = Path(sys.executable).parent / "mpiexec"
+SCRIPT = Path(__file__).with_name("mpi_script.py")
+
+#: Seed Fig. 4.4 chain: N = 5, q = 0.07, head radius 5 mm, Ti6Al4V (ρ, D of the seed, ν = 0.342), 10 m/s.
+FIG44_RADII = tuple(5.0 * 0.93**i for i in range(5))
+#: CI mesh of the chain: h_contact 0.1 mm (≈ a/4 of the first pair); its head velocity is within
+#: 0.04 % RMS of h_contact = 0.02 mm over 150 µs (docs/fem.md, refinement of the chain).
+FIG44_CI = dict(h_contact_mm=0.1)
+
+
+def fig44_problem(walls: str, *, duration_us: float = 150.0, **extra) -> FemProblem:
+    return FemProblem(radii_mm=FIG44_RADII, material=TI6AL4V, head_wall=walls, tail_wall=walls,
+                      velocity_m_s=10.0, duration_us=duration_us, sample_interval_us=0.1, **(FIG44_CI | extra))
+
+
+def discrete_head_velocity(walls: str, *, duration_us: float = 150.0, youngs_factor: float = 1.0):
+    """(t_us, head_v_m_s) of the discrete solver for the Fig. 4.4 chain; E scaled by youngs_factor."""
+    from discrete.solver import solve
+    from taperchain.scene import load_scene
+
+    overrides = ["chain.grains=5", "chain.taper=0.07", f'walls.head="{walls}"', f'walls.tail="{walls}"',
+                 'outputs.series=["head_velocity"]', f"run.duration_us={duration_us}"]
+    if youngs_factor != 1.0:
+        m = TI6AL4V
+        overrides.append(f"chain.material={{E_GPa={m.youngs_GPa * youngs_factor!r}, nu={m.poisson!r}, "
+                         f"density_kg_m3={1000.0 * m.density_mg_mm3!r}}}")
+    series = solve(load_scene(overrides=overrides), recording=True).series
+    return series["t_us"], series["head_v_m_s"]
+
+
+def rms_difference(t_ref, v_ref, t, v) -> float:
+    """RMS of v − v_ref on the reference's times (v interpolated linearly)."""
+    return float(np.sqrt(np.mean((np.interp(t_ref, t, v) - v_ref) ** 2)))
+
+
+def run_mpi(command: str, out: Path, *, ranks: int = 2, **arguments) -> dict:
+    """Run ``mpi_script.py command`` on ``ranks`` ranks with the venv's MPICH; returns its JSON."""
+    subprocess.run([str(MPIEXEC), "-n", str(ranks), sys.executable, str(SCRIPT), command, str(out),
+                    json.dumps(arguments)], check=True, cwd=ROOT, timeout=900)
+    return json.loads(out.read_text())
