@@ -1,0 +1,39 @@
+"""FemProblem: typed, frozen, validated at once with the field's name."""
+import dataclasses
+
+import pytest
+
+from fem.problem import TI6AL4V, FemProblem, Material
+
+
+def test_ti6al4v_is_the_seed_material():
+    # seed Table 1.1: ρ = 4.42 mg/mm³, D = 0.01206 mm²/kN, ν = 0.342 → E = 1.5 (1 − ν²)/D
+    assert TI6AL4V.youngs_GPa == pytest.approx(1.5 * (1 - 0.342**2) / 0.01206)
+    assert TI6AL4V.dilatational_speed_mm_us == pytest.approx(6.2, abs=0.1)
+
+
+@pytest.mark.parametrize("change, field", [
+    (dict(head_wall="steel"), "head_wall"), (dict(dim=4), "dim"), (dict(symmetry="quarter"), "symmetry"),
+    (dict(degree=2), "degree"), (dict(dt_safety=1.5), "dt_safety"), (dict(h_contact_mm=-1.0), "h_contact_mm"),
+    (dict(wall_far="sponge"), "wall_far"), (dict(field_interval_us=1.0), "field_dir"), (dict(radii_mm=()), "radii_mm"),
+])
+def test_bad_values_fail_with_the_field_name(change, field):
+    with pytest.raises(ValueError, match=f"FemProblem.{field}"):
+        FemProblem(radii_mm=(5.0,)).replace(**change) if "radii_mm" not in change else FemProblem(**change)
+
+
+def test_unknown_fields_fail_and_problems_are_frozen():
+    problem = FemProblem(radii_mm=(5.0, 4.0))
+    with pytest.raises(TypeError, match="h_contact"):
+        problem.replace(h_contact=0.1)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        problem.dim = 3
+    with pytest.raises(ValueError):
+        Material(4.42, -1.0, 0.3)
+
+
+def test_derived_values():
+    problem = FemProblem(radii_mm=[5.0, 4.0], velocity_m_s=10.0)
+    assert problem.radii_mm == (5.0, 4.0) and problem.centres_mm == (5.0, 14.0) and problem.length_mm == 18.0
+    assert problem.ke_in_J == pytest.approx(0.5 * problem.masses_mg[0] * 0.01**2)
+    assert problem.replace(dim=3, symmetry="quarter").model_fraction == 0.25

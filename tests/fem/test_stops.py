@@ -1,0 +1,20 @@
+"""A run that goes wrong stops with the time, the sphere and the reason, and keeps what it did."""
+import pytest
+from mpi4py import MPI
+
+from fem.integrator import SimulationStopped
+from fem.problem import FemProblem
+from fem.run import run_problem
+
+
+def test_penetration_beyond_the_limit_stops_the_run_with_its_partial_result():
+    # penalty 0.05 E/h lets the rigid wall in by ~30 % of δ_max; the limit is 5 %
+    problem = FemProblem(radii_mm=(5.0,), tail_wall="rigid", penalty_factor=0.05, max_penetration_fraction=0.05,
+                         duration_us=20.0, h_contact_mm=0.1)
+    with pytest.raises(SimulationStopped) as stop:
+        run_problem(problem, comm=MPI.COMM_WORLD)
+    error = stop.value
+    assert error.reason == "penetration" and error.sphere == 0 and 0.0 < error.t_us < 20.0
+    partial = error.partial
+    assert partial.interrupted and len(partial.t_us) > 1 and partial.t_us[-1] <= error.t_us
+    assert str(error) in partial.warnings
