@@ -10,7 +10,9 @@ Two deformable surfaces use the symmetric two-pass node-to-facet penalty: each
 surface's nodes against the other's facets with half the penalty, so neither
 side is "slave" (FEM_NOTES.md, "Contact"). A rigid plane is one node-on-plane
 pass. Gaps are evaluated on the deformed coordinates every step
-(:mod:`fem.contact_kernels`); every pass conserves momentum exactly.
+(:mod:`fem.contact_kernels`); every pass conserves momentum exactly. Every rank
+holds all patch nodes (:mod:`fem.exchange`); the passes are shared out over
+the ranks and their forces summed (one Allreduce of the patch forces).
 
 Penalty per unit area and penetration (the penalty's extra compliance)::
 
@@ -97,6 +99,12 @@ class PenaltyContact:
         self.u = np.zeros((self.exchange.size, bs))
         self.force = np.zeros((self.exchange.size, bs))
         self.stats = np.zeros((len(self.contacts), ck.N_STATS))
+        self.comm = fem_mesh.mesh.comm
+        passes = len(self.kinds)
+        # pass q is computed by rank q mod size; a sum over the ranks completes forces and stats
+        self.mine = (np.arange(passes) % self.comm.size) == self.comm.rank
+        self.pass_stats = np.zeros((passes, ck.N_STATS))
+        self._reduce = np.zeros(self.force.size + self.pass_stats.size)
 
     # ---- setup ----
     def _surface(self, fem_mesh, layout, tag, problem) -> Surface:
@@ -159,12 +167,21 @@ class PenaltyContact:
 
     # ---- every step ----
     def compute(self, u: np.ndarray) -> None:
-        """Gather the patch displacements (collective) and compute forces and per-contact stats."""
+        """Gather the patch displacements, compute this rank's passes, sum over the ranks (collective)."""
         self.exchange.gather(u, self.u)
         np.add(self.exchange.coords, self.u, out=self.x)
-        ck.contact_forces(self.x, self.kinds, self.contact_of, self.eps, self.d_search, self.sign, self.plane_z,
+        ck.contact_forces(self.x, self.kinds, self.mine, self.eps, self.d_search, self.sign, self.plane_z,
                           self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facet_ptr,
-                          self.facets, self.force, self.stats)
+                          self.facets, self.force, self.pass_stats)
+        if self.comm.size > 1:
+            n = self.force.size
+            buffer = self._reduce
+            buffer[:n] = self.force.ravel()
+            buffer[n:] = self.pass_stats.ravel()
+            self.comm.Allreduce(MPI_IN_PLACE(), buffer)
+            self.force.ravel()[:] = buffer[:n]
+            self.pass_stats.ravel()[:] = buffer[n:]
+        ck.contact_stats(self.pass_stats, self.contact_of, self.stats)
 
     def add_forces(self, f: np.ndarray) -> None:
         """f (owned dofs) += contact forces of the owned patch nodes."""
@@ -175,6 +192,12 @@ class PenaltyContact:
         if not self.spring:
             return np.zeros(0, np.int64), np.zeros(0)
         return np.concatenate([s[0] for s in self.spring]), np.concatenate([s[1] for s in self.spring])
+
+
+def MPI_IN_PLACE():
+    from mpi4py import MPI
+
+    return MPI.IN_PLACE
 
 
 def _hertz_overlap(problem, site) -> float:

@@ -24,7 +24,10 @@ of the mean facet size) built from the current coordinates each step; a slave
 node tests only the facets of its bin whose inflated box, axial extent
 included, holds it, so a pass costs O(slave nodes + facets).
 
-Per-contact statistics written by :func:`contact_forces` (columns of ``stats``):
+In parallel each rank runs a share of the passes (round-robin, independent of
+the partition) and a sum over the ranks completes forces and statistics.
+
+Per-contact statistics (:func:`contact_stats`, columns of ``stats``):
 STAT_FORCE force transmitted in +z across the contact (on its tail side), kN;
 STAT_ENERGY penalty energy, J; STAT_PENETRATION largest −g, mm; STAT_ACTIVE active slave nodes.
 """
@@ -255,17 +258,32 @@ def node_plane_pass(x, slave_nodes, slave_area, z_plane, normal_z, eps, force, s
 
 
 @numba.njit(cache=True)
-def contact_forces(x, kinds, contact_of, eps, d_search, sign, plane_z, plane_normal, slave_ptr, slave_nodes,
-                   slave_area, facet_ptr, facets, force, stats):
-    """All passes: force (n_patch, bs) is overwritten, stats (n_contacts, N_STATS) too."""
+def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, slave_ptr, slave_nodes,
+                   slave_area, facet_ptr, facets, force, pass_stats):
+    """The passes q with mine[q]: force (n_patch, bs) and pass_stats (n_passes, N_STATS) are overwritten
+    (zero for the passes of other ranks, so that a sum over the ranks completes both)."""
     force[:] = 0.0
-    stats[:] = 0.0
+    pass_stats[:] = 0.0
     for q in range(len(kinds)):
+        if not mine[q]:
+            continue
         s0, s1 = slave_ptr[q], slave_ptr[q + 1]
-        row = stats[contact_of[q]]
+        row = pass_stats[q]
         if kinds[q] == PASS_FACET:
             node_facet_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], facets[facet_ptr[q]:facet_ptr[q + 1]],
                             eps[q], d_search[q], force, row, sign[q])
         else:
             node_plane_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], plane_z[q], plane_normal[q], eps[q],
                             force, row, sign[q])
+
+
+@numba.njit(cache=True)
+def contact_stats(pass_stats, contact_of, stats):
+    """Per-contact stats from the passes: force, energy, active summed; penetration the largest."""
+    stats[:] = 0.0
+    for q in range(pass_stats.shape[0]):
+        c = contact_of[q]
+        stats[c, STAT_FORCE] += pass_stats[q, STAT_FORCE]
+        stats[c, STAT_ENERGY] += pass_stats[q, STAT_ENERGY]
+        stats[c, STAT_ACTIVE] += pass_stats[q, STAT_ACTIVE]
+        stats[c, STAT_PENETRATION] = max(stats[c, STAT_PENETRATION], pass_stats[q, STAT_PENETRATION])

@@ -1,0 +1,161 @@
+"""Speed of the FEM core, as ratios measured in one run (not a test; the machine is shared).
+
+    python -m fem.bench            # prints the dict of :func:`run_bench` as JSON
+
+* :func:`kernel_ratios`: per element-step, on one mesh, the baselines
+  ``dolfinx.fem.assemble_vector`` of the internal-force form a(u_h, v) every step
+  (preallocated array, coefficients packed each step as u_h changes) and PETSc's
+  MatMult K·u (``dolfinx.fem.petsc.assemble_matrix``), against this code's
+  internal force (block-CSR K·u, :mod:`fem.sparse`) + contact
+  (:mod:`fem.contact_kernels`), and a whole integrator step. Each figure is the
+  best of several repeats (the least disturbed by other load).
+* :func:`chain_wall_time`: the seed Fig. 4.4 chain over 200 µs, wall time of
+  ``run_problem`` (meshing included), against the 2-minute target.
+* :func:`parallel_speedup`: a 3-D quarter model's step loop on 1 and on 2 MPI
+  ranks (``mpiexec`` of this venv), kernel time per step.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .problem import TI6AL4V, FemProblem
+
+#: The Fig. 4.4 chain (N = 5, q = 0.07, Ti6Al4V, 10 m/s, free ends).
+FIG44 = FemProblem(radii_mm=tuple(5.0 * 0.93**i for i in range(5)), material=TI6AL4V, duration_us=200.0,
+                   sample_interval_us=0.1)
+#: The mesh the 200 µs timing uses: h_contact 0.1 mm, its head velocity within 0.04 % RMS (≪ 2 %)
+#: of the converged one (h_contact 0.02 mm) over 150 µs (docs/fem.md, chain refinement).
+FIG44_TIMING = FIG44.replace(h_contact_mm=0.1)
+#: The 3-D quarter model of the speed-up measurement (two spheres, ~60 k tetrahedra).
+QUARTER = FemProblem(radii_mm=(5.0, 5.0), dim=3, symmetry="quarter", h_contact_mm=0.05, h_bulk_mm=0.35,
+                     duration_us=2.0, sample_interval_us=1.0)
+
+
+def _best(fn, repeats: int, inner: int) -> float:
+    """Best time of ``inner`` calls over ``repeats`` repeats, seconds per call."""
+    best = np.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        best = min(best, (time.perf_counter() - start) / inner)
+    return best
+
+
+def kernel_ratios(problem: FemProblem = FIG44.replace(duration_us=1.0), *, comm=None, repeats: int = 7,
+                  inner: int = 50) -> dict:
+    """Per element-step costs and their ratios on ``problem``'s mesh (serial)."""
+    from dolfinx import fem as dfem
+    from dolfinx.fem import petsc
+    from mpi4py import MPI
+
+    from .elastic import forms
+    from .run import _Model
+
+    comm = comm or MPI.COMM_SELF
+    model = _Model(problem, comm)
+    it = model.integrator
+    it.advance(20)  # compiled, contacts closed
+    cells = model.elements
+    bilinear, residual, u_h = forms(model.layout.V, problem.material, axisymmetric=model.fem_mesh.axisymmetric)
+    residual_form = dfem.form(residual)
+    u_h.x.array[:] = it.u
+    b = np.zeros_like(u_h.x.array)
+
+    def assemble():
+        u_h.x.array[:] = it.u
+        b[:] = 0.0
+        dfem.assemble_vector(b, residual_form)
+
+    A = petsc.assemble_matrix(dfem.form(bilinear))
+    A.assemble()
+    x, y = A.createVecRight(), A.createVecLeft()
+    x.array[:] = it.u[: len(x.array)]
+    f = np.zeros_like(it.f)
+
+    def ours():
+        model.internal.force(it.u, f)
+        model.contact.compute(it.u)
+
+    seconds = {
+        "assemble_vector": _best(assemble, repeats, inner),
+        "petsc_mult": _best(lambda: A.mult(x, y), repeats, inner),
+        "internal_force": _best(lambda: model.internal.force(it.u, f), repeats, inner),
+        "contact": _best(lambda: model.contact.compute(it.u), repeats, inner),
+        "internal_plus_contact": _best(ours, repeats, inner),
+        "integrator_step": _best(lambda: it.advance(1), repeats, inner),
+    }
+    per = {k: 1e9 * v / cells for k, v in seconds.items()}
+    return {
+        "cells": cells, "dofs": model.dofs, "patch_nodes": model.contact.exchange.size,
+        "ns_per_element_step": per,
+        "assemble_vector_over_ours": seconds["assemble_vector"] / seconds["internal_plus_contact"],
+        "petsc_mult_over_ours": seconds["petsc_mult"] / seconds["internal_plus_contact"],
+        "petsc_mult_over_internal_force": seconds["petsc_mult"] / seconds["internal_force"],
+        "contact_share_of_step": seconds["contact"] / seconds["integrator_step"],
+    }
+
+
+def chain_wall_time(problem: FemProblem = FIG44_TIMING, *, comm=None) -> dict:
+    """Wall time of the whole run of ``problem`` (mesh to result) against the 120 s target."""
+    from mpi4py import MPI
+
+    from .run import run_problem
+
+    start = time.perf_counter()
+    result = run_problem(problem, comm=comm or MPI.COMM_WORLD)
+    wall = time.perf_counter() - start
+    return {"wall_s": wall, "kernel_s": result.kernel_s, "steps": result.steps, "cells": result.elements,
+            "wall_over_target": wall / 120.0,
+            "ns_per_element_step": 1e9 * result.kernel_s / (result.steps * result.elements)}
+
+
+def _worker(problem_fields: dict, out: str) -> None:
+    """Run a problem on MPI.COMM_WORLD and write its step-loop time (rank 0)."""
+    from mpi4py import MPI
+
+    from .run import run_problem
+
+    fields = dict(problem_fields)
+    fields["radii_mm"] = tuple(fields["radii_mm"])
+    result = run_problem(FemProblem(**fields), comm=MPI.COMM_WORLD)
+    if MPI.COMM_WORLD.rank == 0:
+        Path(out).write_text(json.dumps({"kernel_s": result.kernel_s, "steps": result.steps, "cells": result.elements,
+                                         "head_v_end": float(result.head_v_m_s[-1])}))
+
+
+def parallel_speedup(problem: FemProblem = QUARTER, *, ranks: int = 2, workdir: str | Path = "/tmp") -> dict:
+    """Step-loop speed on ``ranks`` ranks over 1 rank (two launches of this venv's mpiexec)."""
+    from dataclasses import asdict
+
+    mpiexec = Path(sys.executable).parent / "mpiexec"
+    fields = asdict(problem) | {"material": None}
+    fields.pop("material")
+    times = {}
+    for n in (1, ranks):
+        out = Path(workdir) / f"fem_bench_{n}.json"
+        subprocess.run([str(mpiexec), "-n", str(n), sys.executable, "-m", "fem.bench", "--worker", json.dumps(fields),
+                        str(out)], check=True)
+        times[n] = json.loads(out.read_text())
+    per_step = {n: t["kernel_s"] / t["steps"] for n, t in times.items()}
+    return {"cells": times[1]["cells"], "steps": times[1]["steps"], "s_per_step": per_step,
+            "speedup": per_step[1] / per_step[ranks],
+            "same_answer": abs(times[1]["head_v_end"] - times[ranks]["head_v_end"]) <= 1e-8 * 10.0}
+
+
+def run_bench() -> dict:
+    """Everything above in one run."""
+    return {"kernels": kernel_ratios(), "chain_200us": chain_wall_time(), "quarter_2_ranks": parallel_speedup()}
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "--worker":
+        _worker(json.loads(sys.argv[2]), sys.argv[3])
+    else:
+        print(json.dumps(run_bench(), indent=1, default=float))
