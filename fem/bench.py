@@ -56,10 +56,10 @@ def kernel_ratios(problem: FemProblem = FIG44.replace(duration_us=1.0), *, comm=
     from mpi4py import MPI
 
     from .elastic import forms
-    from .run import _Model
+    from .run import FemModel
 
     comm = comm or MPI.COMM_SELF
-    model = _Model(problem, comm)
+    model = FemModel(problem, comm)
     it = model.integrator
     it.advance(20)  # compiled, contacts closed
     cells = model.elements

@@ -93,7 +93,8 @@ class FemProblem:
     Mesh (:mod:`meshes.sizing`)
         h_contact_mm : element size at the contact poles (None: a/10 of each contact's Hertz radius).
         h_bulk_mm : bulk size (None: R/16 in 2-D, R/6 in 3-D per sphere).
-        grading : growth of the size away from a pole, dh/dd.
+        grading : growth of the size away from a pole, dh/dd (0.1: the contact's subsurface stress
+            field is resolved; 0.3, the meshes/ default, makes the contact ≈ 0.5 % stiffer, docs/fem.md).
         patch_factor : tagged contact patch radius / Hertz contact radius.
         wall_size_mm : elastic wall block depth and half-width (None: 2R of the touching sphere).
         wall_far : far faces of elastic wall blocks: "absorbing" (dashpots), "fixed" or "free".
@@ -121,7 +122,7 @@ class FemProblem:
     degree: int = 1
     h_contact_mm: float | None = None
     h_bulk_mm: float | None = None
-    grading: float = 0.3
+    grading: float = 0.1
     patch_factor: float = 3.0
     wall_size_mm: float | None = None
     wall_far: str = "fixed"

@@ -118,8 +118,10 @@ def contact_duration(t_us: np.ndarray, force: np.ndarray, *, fraction: float = 1
     return float(cross(end - 1, end) - t0)
 
 
-class _Model:
-    """Everything set up for one run (internal): mesh, layout, masses, forces, integrator."""
+class FemModel:
+    """Everything one run sets up, in order: mesh, node layout, lumped mass, K (constraints applied),
+    dashpots, contact, stable step, initial velocity (head sphere +z), integrator. Used by
+    :func:`run_problem`, the benchmarks and the tests that look inside (stable step, parallel parts)."""
 
     def __init__(self, problem: FemProblem, comm):
         from dolfinx import fem
@@ -181,7 +183,7 @@ class _Model:
 class _Recorder:
     """Samples of the observables (lists of rows), collective."""
 
-    def __init__(self, model: _Model):
+    def __init__(self, model: FemModel):
         self.model = model
         self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "absorbed")}
 
@@ -214,7 +216,7 @@ class _Recorder:
         self.rows["absorbed"].append(m.comm.allreduce(it.absorbed_J, op=MPI.SUM))
 
 
-def _assemble_result(model: _Model, recorder: _Recorder, wall_s: float, interrupted: bool) -> FemResult:
+def _assemble_result(model: FemModel, recorder: _Recorder, wall_s: float, interrupted: bool) -> FemResult:
     p = model.problem
     frac = p.model_fraction
     n = p.spheres
@@ -301,7 +303,7 @@ def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
     from .output import FieldWriter
 
     start = time.perf_counter()
-    model = _Model(problem, comm)
+    model = FemModel(problem, comm)
     log.info("fem: %d cells, %d dofs, dt = %.4g µs (stable %.4g)", model.elements, model.dofs, model.dt,
              model.step.stable_us)
     it = model.integrator

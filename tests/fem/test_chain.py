@@ -36,7 +36,7 @@ def youngs_factor():
 def test_free_ends_head_velocity_matches_the_discrete_solver():
     fem = chain("none")
     t, v = discrete_head_velocity("none")
-    # target ≤ 3 % of v0 over 150 µs; measured 1.1 % on this mesh and on h_contact = 0.02 mm
+    # target ≤ 3 % of v0 over 150 µs; measured 1.0 % on this mesh (1.1 % with h_contact = 0.02 mm)
     assert rms_difference(t, v, fem.t_us, fem.head_v_m_s) <= 0.03 * V0
 
 
@@ -44,17 +44,17 @@ def test_free_ends_head_velocity_matches_the_discrete_solver():
 def test_with_walls_head_velocity_matches_the_discrete_solver_calibrated_on_the_fem_pair(walls, youngs_factor):
     fem = chain(walls)
     t, v = discrete_head_velocity(walls, youngs_factor=youngs_factor)
-    # Against the plain discrete solver the walls case misses 3 % (measured 14.7 % rigid, 15.7 %
+    # Against the plain discrete solver the walls case misses 3 % (measured 12.7 % rigid, 13.4 %
     # elastic: the pulse comes back ~3 µs early after its round trip, each FEM contact being ~3 %
-    # shorter). With the discrete contacts stiffened to the FEM pair's (E × 1.084): 1.8 %, 1.1 %.
+    # shorter). With the discrete contacts stiffened to the FEM pair's (E × 1.074): 2.0 %, 1.4 %.
     assert rms_difference(t, v, fem.t_us, fem.head_v_m_s) <= 0.03 * V0
     assert 1.0 < youngs_factor < 1.15  # the pair is stiffer than Hertz by a few per cent
 
 
 @pytest.mark.parametrize("walls", ["none", "rigid", "elastic"])
 def test_energy_balance_closes(walls):
-    # kinetic + strain + penalty energy (nothing absorbed: fixed far faces); measured 1.7e-5 (free),
-    # 1.8e-4 (rigid), 3.5e-3 (elastic blocks: grazing re-contacts of the coarse CI patches)
+    # kinetic + strain + penalty energy (nothing absorbed: fixed far faces); measured 2.5e-6 (free),
+    # 1.7e-5 (rigid), 2.1e-5 (elastic blocks)
     assert chain(walls).energy_error < 0.01
 
 

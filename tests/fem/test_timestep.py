@@ -6,7 +6,7 @@ import scipy.sparse.linalg as sla
 from mpi4py import MPI
 
 from fem.problem import FemProblem
-from fem.run import _Model
+from fem.run import FemModel
 from fem.timestep import choose_step, power_iteration_step
 
 
@@ -35,13 +35,13 @@ MODELS = {
 
 @pytest.fixture(scope="module", params=sorted(MODELS))
 def model(request):
-    return request.param, _Model(MODELS[request.param], MPI.COMM_WORLD)
+    return request.param, FemModel(MODELS[request.param], MPI.COMM_WORLD)
 
 
 def test_estimate_is_safe_but_not_wasteful(model):
     name, m = model
     true_step = exact_step(m, with_contact=True)
-    # measured estimate / true: 0.81 (rigid wall), 0.90 (2-D pair), 0.91 (3-D quarter pair): with dt_safety 0.9
+    # measured estimate / true: 0.82 (rigid wall), 0.86 (2-D pair), 0.83 (3-D quarter pair): with dt_safety 0.9
     # the step stays below the limit, and it never wastes more than half of it
     assert 0.5 * true_step < m.step.stable_us <= true_step
     assert m.dt <= 0.9 * true_step
@@ -53,12 +53,12 @@ def test_element_part_alone_is_below_the_elements_limit(model):
 
 
 def test_power_iteration_agrees_with_lanczos():
-    m = _Model(MODELS["rigid wall (2-D)"], MPI.COMM_WORLD)
+    m = FemModel(MODELS["rigid wall (2-D)"], MPI.COMM_WORLD)
     assert power_iteration_step(m.stiffness, m.mass, m.free) == pytest.approx(exact_step(m, with_contact=False), rel=1e-4)
 
 
 def test_a_step_above_the_stable_one_is_refused_in_one_line():
-    m = _Model(MODELS["rigid wall (2-D)"], MPI.COMM_WORLD)
+    m = FemModel(MODELS["rigid wall (2-D)"], MPI.COMM_WORLD)
     with pytest.raises(ValueError) as error:
         choose_step(MODELS["rigid wall (2-D)"].replace(timestep_us=2.0 * m.step.stable_us), m.step)
     assert "timestep_us" in str(error.value) and "\n" not in str(error.value)

@@ -1,8 +1,8 @@
 """A sphere on an elastic wall block: the far-face treatment against Hertz with E* of two equal bodies.
 
 R = 5 mm Ti6Al4V at 10 m/s on a block of its own material, side 2R (the automatic size).
-Measured (docs/fem.md, "Wall far faces"): fixed t_c −3.4 %, F +4.5 %, rebound 9.999 m/s;
-absorbing (Lysmer dashpots) −2.3 %, +1.0 %, but the 2R block floats on its dashpots and 9.5 % of
+Measured (docs/fem.md, "Wall far faces"): fixed t_c −3.1 %, F +3.9 %, rebound 9.999 m/s;
+absorbing (Lysmer dashpots) −2.0 %, +0.5 %, but the 2R block floats on its dashpots and 9.4 % of
 the energy leaves (a half-space radiates ~2.5 %, Hunter 1957); free: the block recoils (49 %).
 """
 import pytest
@@ -34,6 +34,6 @@ def test_fixed_far_faces_give_hertz_within_5_percent_and_no_loss():
 def test_absorbing_far_faces_take_energy_and_the_account_closes():
     result = block("absorbing")
     absorbed = result.series["absorbed_J"][-1] / result.KE_in_J
-    assert 0.02 < absorbed < 0.2  # measured 0.095
-    assert result.energy_error < 0.01  # K + U + W_contact + absorbed: measured 8e-6
+    assert 0.02 < absorbed < 0.2  # measured 0.094
+    assert result.energy_error < 0.01  # K + U + W_contact + absorbed: measured 7e-6
     assert abs(result.head_v_m_s[-1]) < 10.0 * (1.0 - 0.5 * absorbed)
