@@ -1,22 +1,27 @@
 """Compiled penalty-contact kernels: node-to-facet and node-on-plane, on the deformed patches.
 
-Gap of slave node s against a master facet with outward unit normal n
-(2-D segment p₁→p₂: n = (t_y, −t_x)/|t|, t = p₂ − p₁; 3-D triangle:
-n = (p₂ − p₁)×(p₃ − p₁)/|…|, facets stored so that n points out of the body)::
+Gap of slave node s against the master surface: the signed distance to its
+closest point q on the master facets (2-D segments, 3-D triangles; facets are
+stored so that their normal n — 2-D n = (t_y, −t_x)/|t|, t = p₂ − p₁; 3-D
+n = (p₂ − p₁)×(p₃ − p₁)/|…| — points out of the body)::
 
-    g = (x_s − p₁)·n,    foot point p = Σ_k N_k p_k  (N: the segment's (1 − ξ, ξ) or barycentric)
+    q = Σ_k N_k p_k  closest point of the nearest facet (N ≥ 0: clamped (1 − ξ, ξ) or barycentric)
+    g = ∓|x_s − q|   negative when x_s lies behind that facet's plane, (x_s − p₁)·n < 0
 
-Among the facets whose foot point lies inside (tolerance ``INSIDE_TOL``) and
-with |g| < d_search, the one with the largest g is taken (for a point inside a
-convex body that is the nearest face). Penetration g < 0 gives the penalty force
-and energy (ε kN/mm³, A_s the slave node's tributary area, mm²)::
+The closest point, not the foot point on the facet's plane, is what keeps g
+continuous where the nearest facet changes (a foot-point rule jumps at the
+edges of slightly concave deformed patches, and those jumps made grazing
+re-contacts chaotic: a serial and a parallel run parted by 1e-5 within 5 µs).
+Penetration g < 0 gives the penalty force and energy (ε kN/mm³, A_s the slave
+node's tributary area, mm², m = (q − x_s)/|q − x_s| the outward direction, = n
+inside a facet)::
 
-    p = ε A_s (−g),   f_s = +p n,   f_k = −N_k p n,   W = ½ ε A_s g²
+    p = ε A_s (−g),   f_s = +p m,   f_k = −N_k p m,   W = ½ ε A_s g²
 
-Σ f = 0: every pass conserves linear momentum exactly (action = reaction).
-The normal is treated as fixed when differentiating W (the neglected terms
-are O(g/h) of the contact energy). Node on a rigid plane (point z₀, normal ±z):
-g = ±(z_s − z₀), f_s = ε A_s (−g) n, the wall takes the reaction.
+Σ f = 0: every pass conserves linear momentum exactly (action = reaction), and
+with A_s fixed f = −∂W/∂x (the closest-point distance has gradient m). Node on a
+rigid plane (point z₀, normal ±z): g = ±(z_s − z₀), f_s = ε A_s (−g) n, the wall
+takes the reaction.
 
 The search is bucketed: every master facet's transverse bounding box (x in
 2-D, (x, y) in 3-D, inflated by d_search) is binned on a uniform grid (bins
@@ -38,8 +43,9 @@ import numpy as np
 
 STAT_FORCE, STAT_ENERGY, STAT_PENETRATION, STAT_ACTIVE = 0, 1, 2, 3
 N_STATS = 4
-#: A foot point counts as inside a facet down to this (negative) shape-function value.
-INSIDE_TOL = 0.05
+#: Transverse search margin: d_search × (|n_t| + this), n_t the facet normal's transverse part
+#: (the closest point of a point within d_search lies within that of its facet's box).
+TILT_MARGIN = 0.25
 #: Bins per transverse axis, at most.
 MAX_BINS = 256
 PASS_FACET, PASS_PLANE = 0, 1
@@ -49,7 +55,7 @@ PASS_FACET, PASS_PLANE = 0, 1
 def _facet_box(x, facets, frames, f, d_search, box):
     """Box of the points whose foot point can fall on facet f with |g| < d_search:
     box = (x0, x1, y0, y1, z0, z1) (2-D: y = 0, z = x[1]). Transversally the facet's box grows by
-    d_search·|n_t| (n_t: the normal's transverse part) + 2·INSIDE_TOL·its size, axially by d_search."""
+    d_search·(|n_t| + TILT_MARGIN) (n_t: the normal's transverse part), axially by d_search."""
     bs = x.shape[1]
     box[0] = box[2] = box[4] = 1e300
     box[1] = box[3] = box[5] = -1e300
@@ -62,13 +68,11 @@ def _facet_box(x, facets, frames, f, d_search, box):
         if bs == 3:
             box[2] = min(box[2], x[p, 1])
             box[3] = max(box[3], x[p, 1])
-    size = max(box[1] - box[0], box[5] - box[4])
     if bs == 3:
-        size = max(size, box[3] - box[2])
         tilt = np.sqrt(frames[f, 0] ** 2 + frames[f, 1] ** 2)
     else:
         tilt = abs(frames[f, 0])
-    margin = d_search * tilt + 2.0 * INSIDE_TOL * size
+    margin = d_search * min(tilt + TILT_MARGIN, 1.0)
     box[0] -= margin
     box[1] += margin
     box[4] -= d_search
@@ -84,8 +88,8 @@ def _facet_box(x, facets, frames, f, d_search, box):
 
 @numba.njit(cache=True)
 def facet_frames(x, facets, frames):
-    """Per facet (n_f, 12): outward unit normal (0:3), and for 3-D the edges e₁, e₂ (3:9) and the
-    inverse Gram matrix entries (9:12) that give the barycentric coordinates of a foot point."""
+    """Per facet (n_f, 12): outward unit normal (0:bs); 2-D t/|t|² (3:5); 3-D the edges
+    e₁ = p₂ − p₁, e₂ = p₃ − p₁ (3:9) (9:12 unused)."""
     bs = x.shape[1]
     for f in range(facets.shape[0]):
         a, b = facets[f, 0], facets[f, 1]
@@ -106,38 +110,60 @@ def facet_frames(x, facets, frames):
         frames[f, 0], frames[f, 1], frames[f, 2] = c0 / area2, c1 / area2, c2 / area2
         frames[f, 3], frames[f, 4], frames[f, 5] = e10, e11, e12
         frames[f, 6], frames[f, 7], frames[f, 8] = e20, e21, e22
-        a11 = e10 * e10 + e11 * e11 + e12 * e12
-        a12 = e10 * e20 + e11 * e21 + e12 * e22
-        a22 = e20 * e20 + e21 * e21 + e22 * e22
-        det = a11 * a22 - a12 * a12
-        frames[f, 9], frames[f, 10], frames[f, 11] = a22 / det, -a12 / det, a11 / det
 
 
 @numba.njit(cache=True, inline="always")
-def _project(x, facets, frames, f, xs, d_search, out_w):
-    """Gap g of point xs on facet f (normal in frames[f, :bs]); fills the shape weights out_w.
-    Returns 1e300 when |g| ≥ d_search (weights then not computed)."""
+def _closest(x, facets, frames, f, xs, out_w):
+    """Distance from xs to facet f, the closest point's shape weights in out_w (≥ 0, sum 1).
+    Returns (distance, side) with side = (xs − p₁)·n (negative behind the facet's plane)."""
     bs = x.shape[1]
-    a = facets[f, 0]
+    a, b = facets[f, 0], facets[f, 1]
     if bs == 2:
+        t0, t1 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
         d0, d1 = xs[0] - x[a, 0], xs[1] - x[a, 1]
-        g = d0 * frames[f, 0] + d1 * frames[f, 1]
-        if g <= -d_search or g >= d_search:
-            return 1e300
-        xi = d0 * frames[f, 3] + d1 * frames[f, 4]
+        xi = min(max(d0 * frames[f, 3] + d1 * frames[f, 4], 0.0), 1.0)
         out_w[0], out_w[1] = 1.0 - xi, xi
-        return g
-    d0, d1, d2 = xs[0] - x[a, 0], xs[1] - x[a, 1], xs[2] - x[a, 2]
-    n0, n1, n2 = frames[f, 0], frames[f, 1], frames[f, 2]
-    g = d0 * n0 + d1 * n1 + d2 * n2
-    if g <= -d_search or g >= d_search:
-        return 1e300
-    b1 = d0 * frames[f, 3] + d1 * frames[f, 4] + d2 * frames[f, 5]  # (d − g n)·e = d·e (n ⟂ e)
-    b2 = d0 * frames[f, 6] + d1 * frames[f, 7] + d2 * frames[f, 8]
-    beta = frames[f, 9] * b1 + frames[f, 10] * b2
-    gamma = frames[f, 10] * b1 + frames[f, 11] * b2
-    out_w[0], out_w[1], out_w[2] = 1.0 - beta - gamma, beta, gamma
-    return g
+        r0, r1 = d0 - xi * t0, d1 - xi * t1
+        return np.sqrt(r0 * r0 + r1 * r1), d0 * frames[f, 0] + d1 * frames[f, 1]
+    c = facets[f, 2]
+    # Ericson, Real-Time Collision Detection (2005), §5.1.5: closest point on triangle abc to p
+    ab0, ab1, ab2 = frames[f, 3], frames[f, 4], frames[f, 5]
+    ac0, ac1, ac2 = frames[f, 6], frames[f, 7], frames[f, 8]
+    ap0, ap1, ap2 = xs[0] - x[a, 0], xs[1] - x[a, 1], xs[2] - x[a, 2]
+    side = ap0 * frames[f, 0] + ap1 * frames[f, 1] + ap2 * frames[f, 2]
+    d1 = ab0 * ap0 + ab1 * ap1 + ab2 * ap2
+    d2 = ac0 * ap0 + ac1 * ap1 + ac2 * ap2
+    if d1 <= 0.0 and d2 <= 0.0:
+        u, v = 0.0, 0.0
+    else:
+        bp0, bp1, bp2 = xs[0] - x[b, 0], xs[1] - x[b, 1], xs[2] - x[b, 2]
+        d3 = ab0 * bp0 + ab1 * bp1 + ab2 * bp2
+        d4 = ac0 * bp0 + ac1 * bp1 + ac2 * bp2
+        cp0, cp1, cp2 = xs[0] - x[c, 0], xs[1] - x[c, 1], xs[2] - x[c, 2]
+        d5 = ab0 * cp0 + ab1 * cp1 + ab2 * cp2
+        d6 = ac0 * cp0 + ac1 * cp1 + ac2 * cp2
+        vc = d1 * d4 - d3 * d2
+        vb = d5 * d2 - d1 * d6
+        va = d3 * d6 - d5 * d4
+        if d3 >= 0.0 and d4 <= d3:
+            u, v = 1.0, 0.0
+        elif d6 >= 0.0 and d5 <= d6:
+            u, v = 0.0, 1.0
+        elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+            u, v = d1 / (d1 - d3), 0.0
+        elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+            u, v = 0.0, d2 / (d2 - d6)
+        elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+            v = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+            u = 1.0 - v
+        else:
+            denom = 1.0 / (va + vb + vc)
+            u, v = vb * denom, vc * denom
+    out_w[0], out_w[1], out_w[2] = 1.0 - u - v, u, v
+    r0 = ap0 - u * ab0 - v * ac0
+    r1 = ap1 - u * ab1 - v * ac1
+    r2 = ap2 - u * ab2 - v * ac2
+    return np.sqrt(r0 * r0 + r1 * r1 + r2 * r2), side
 
 
 @numba.njit(cache=True)
@@ -196,44 +222,37 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, st
         i = min(int((xs[0] - gx0) / cx), nx - 1)
         j = min(int((xs[1] - gy0) / cy), ny - 1) if bs == 3 else 0
         b = i * ny + j
-        best_g = 1e300
+        best_d = 1e300
+        best_side = 0.0
         best_f = -1
         for m in range(counts[b], counts[b + 1]):
             f = members[m]
-            inside = True
             if xs[0] < boxes[f, 0] or xs[0] > boxes[f, 1]:
                 continue
             if bs == 3 and (xs[1] < boxes[f, 2] or xs[1] > boxes[f, 3]):
                 continue
             if xs[bs - 1] < boxes[f, 4] or xs[bs - 1] > boxes[f, 5]:
                 continue
-            g = _project(x, facets, frames, f, xs, d_search, w)
-            if g == 1e300:
-                continue
-            for a in range(bs):
-                if w[a] < -INSIDE_TOL:
-                    inside = False
-            if not inside:
-                continue
-            if best_f < 0 or g > best_g:
-                best_g = g
-                best_f = f
+            dist, side = _closest(x, facets, frames, f, xs, w)
+            if dist < best_d:
+                best_d, best_side, best_f = dist, side, f
                 for a in range(bs):
-                    best_n[a] = frames[f, a]
                     best_w[a] = w[a]
-        if best_f < 0 or best_g >= 0.0:
+        if best_f < 0 or best_side >= 0.0 or best_d >= d_search or best_d == 0.0:
             continue
-        total = 0.0
-        for a in range(bs):
-            best_w[a] = min(max(best_w[a], 0.0), 1.0)
-            total += best_w[a]
+        best_g = -best_d
+        for c in range(bs):  # outward direction m = (q − x_s)/|q − x_s|
+            q = 0.0
+            for a in range(bs):
+                q += best_w[a] * x[facets[best_f, a], c]
+            best_n[c] = (q - xs[c]) / best_d
         p = eps * slave_area[k] * (-best_g)
         for c in range(bs):
             force[s, c] += p * best_n[c]
         for a in range(bs):
             node = facets[best_f, a]
             for c in range(bs):
-                force[node, c] -= p * best_w[a] / total * best_n[c]
+                force[node, c] -= p * best_w[a] * best_n[c]
         stats_row[STAT_FORCE] += sign * p * best_n[bs - 1]
         stats_row[STAT_ENERGY] += 0.5 * eps * slave_area[k] * best_g * best_g
         stats_row[STAT_PENETRATION] = max(stats_row[STAT_PENETRATION], -best_g)
