@@ -46,15 +46,15 @@ def test_with_walls_head_velocity_matches_the_discrete_solver_calibrated_on_the_
     t, v = discrete_head_velocity(walls, youngs_factor=youngs_factor)
     # Against the plain discrete solver the walls case misses 3 % (measured 12.7 % rigid, 13.4 %
     # elastic: the pulse comes back ~3 µs early after its round trip, each FEM contact being ~3 %
-    # shorter). With the discrete contacts stiffened to the FEM pair's (E × 1.074): 2.0 %, 1.4 %.
+    # shorter). With the discrete contacts stiffened to the FEM pair's (E × 1.071): 1.5 %, 1.1 %.
     assert rms_difference(t, v, fem.t_us, fem.head_v_m_s) <= 0.03 * V0
     assert 1.0 < youngs_factor < 1.15  # the pair is stiffer than Hertz by a few per cent
 
 
 @pytest.mark.parametrize("walls", ["none", "rigid", "elastic"])
 def test_energy_balance_closes(walls):
-    # kinetic + strain + penalty energy (nothing absorbed: fixed far faces); measured 2.5e-6 (free),
-    # 1.7e-5 (rigid), 2.1e-5 (elastic blocks)
+    # kinetic + strain + penalty energy (nothing absorbed: fixed far faces); measured 9e-7 (free),
+    # 5e-6 (rigid), 6e-6 (elastic blocks)
     assert chain(walls).energy_error < 0.01
 
 
