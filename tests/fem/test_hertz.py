@@ -56,6 +56,20 @@ def test_fem_is_stiffer_than_hertz_and_more_so_at_larger_contact_radius(kind):
     assert fast_f / fast_h.F_max_kN > slow_f / slow_h.F_max_kN > 1.0  # stronger, more so at 10 m/s
 
 
+@pytest.mark.parametrize("kind", ["rigid", "pair"])
+def test_the_deviation_from_hertz_is_proportional_to_a_over_R(kind):
+    # finite sphere against half-space: error ∝ a/R. Measured per unit a/R on this mesh:
+    # rigid t_c −0.287 (1 m/s), −0.289 (10 m/s), F +0.425, +0.428; converged (grading 0.05, penalty
+    # 10): t_c −0.305 a/R, F +0.442 a/R with intercepts below 0.05 % (docs/fem.md)
+    slopes = []
+    for speed in (1.0, 10.0):
+        t_c, force, hertz, result = impact(kind, speed)
+        a_over_R = hertz.radius_mm / RADIUS  # contact radius over the sphere radius
+        slopes.append((t_c / hertz.t_c_us - 1.0, force / hertz.F_max_kN - 1.0, a_over_R))
+    (t1, f1, x1), (t10, f10, x10) = slopes
+    assert t10 / x10 == pytest.approx(t1 / x1, rel=0.15) and f10 / x10 == pytest.approx(f1 / x1, rel=0.15)
+
+
 @pytest.mark.parametrize("kind, speed", [("rigid", 10.0), ("pair", 10.0)])
 def test_lossless_impact_conserves_energy_and_penetrates_little(kind, speed):
     _, _, _, result = impact(kind, speed)
