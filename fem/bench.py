@@ -37,19 +37,21 @@ QUARTER = FemProblem(radii_mm=(5.0, 5.0), dim=3, symmetry="quarter", h_contact_m
                      duration_us=2.0, sample_interval_us=1.0)
 
 
-def _best(fn, repeats: int, inner: int) -> float:
-    """Best time of ``inner`` calls over ``repeats`` repeats, seconds per call."""
-    best = np.inf
+def _best(functions: dict, repeats: int, inner: int) -> dict:
+    """Best time per call of each function, seconds: ``repeats`` rounds of ``inner`` calls, the
+    functions interleaved in every round so that a change of the machine's load hits all alike."""
+    best = {name: np.inf for name in functions}
     for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(inner):
-            fn()
-        best = min(best, (time.perf_counter() - start) / inner)
+        for name, fn in functions.items():
+            start = time.perf_counter()
+            for _ in range(inner):
+                fn()
+            best[name] = min(best[name], (time.perf_counter() - start) / inner)
     return best
 
 
-def kernel_ratios(problem: FemProblem = FIG44.replace(duration_us=1.0), *, comm=None, repeats: int = 7,
-                  inner: int = 50) -> dict:
+def kernel_ratios(problem: FemProblem = FIG44.replace(duration_us=1.0), *, comm=None, repeats: int = 15,
+                  inner: int = 30) -> dict:
     """Per element-step costs and their ratios on ``problem``'s mesh (serial)."""
     from dolfinx import fem as dfem
     from dolfinx.fem import petsc
@@ -83,14 +85,14 @@ def kernel_ratios(problem: FemProblem = FIG44.replace(duration_us=1.0), *, comm=
         model.internal.force(it.u, f)
         model.contact.compute(it.u)
 
-    seconds = {
-        "assemble_vector": _best(assemble, repeats, inner),
-        "petsc_mult": _best(lambda: A.mult(x, y), repeats, inner),
-        "internal_force": _best(lambda: model.internal.force(it.u, f), repeats, inner),
-        "contact": _best(lambda: model.contact.compute(it.u), repeats, inner),
-        "internal_plus_contact": _best(ours, repeats, inner),
-        "integrator_step": _best(lambda: it.advance(1), repeats, inner),
-    }
+    seconds = _best({
+        "assemble_vector": assemble,
+        "petsc_mult": lambda: A.mult(x, y),
+        "internal_force": lambda: model.internal.force(it.u, f),
+        "contact": lambda: model.contact.compute(it.u),
+        "internal_plus_contact": ours,
+        "integrator_step": lambda: it.advance(1),
+    }, repeats, inner)
     per = {k: 1e9 * v / cells for k, v in seconds.items()}
     return {
         "cells": cells, "dofs": model.dofs, "patch_nodes": model.contact.exchange.size,
