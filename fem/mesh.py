@@ -80,6 +80,18 @@ class FemMesh:
         """Local facet indices carrying facet tag ``tag`` (may include facets shared with other ranks)."""
         return self.facet_tags.find(tag)
 
+    def sphere_cells(self, i: int) -> np.ndarray:
+        """Local cells of sphere i (0 = head)."""
+        from meshes import tags
+
+        return self.cells(tags.sphere_cell(i))
+
+    def patch_facets(self, i: int, side: str) -> np.ndarray:
+        """Local facets of sphere i's "head" (low z) or "tail" (high z) contact patch."""
+        from meshes import tags
+
+        return self.facets(tags.head_patch(i) if side == "head" else tags.tail_patch(i))
+
     def owned_counts(self, kind: str) -> dict:
         """{tag: number of owned cells/facets}, summed over ranks: comparable with :attr:`gmsh_counts`."""
         tags = self.cell_tags if kind == "cell" else self.facet_tags
