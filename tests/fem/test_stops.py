@@ -18,3 +18,17 @@ def test_penetration_beyond_the_limit_stops_the_run_with_its_partial_result():
     partial = error.partial
     assert partial.interrupted and len(partial.t_us) > 1 and partial.t_us[-1] <= error.t_us
     assert str(error) in partial.warnings
+
+
+def test_ctrl_c_keeps_what_was_done():
+    calls = []
+
+    def progress(t_us, duration_us):
+        calls.append(t_us)
+        if t_us > 1.0:
+            raise KeyboardInterrupt  # what Ctrl-C does between two chunks
+
+    problem = FemProblem(radii_mm=(5.0,), tail_wall="rigid", duration_us=20.0, h_contact_mm=0.2, h_bulk_mm=1.0)
+    result = run_problem(problem, comm=MPI.COMM_WORLD, progress=progress)
+    assert result.interrupted and 1.0 < result.t_us[-1] < 2.0 and len(result.t_us) > 10
+    assert calls == sorted(calls) and result.energy_error < 1e-4
