@@ -15,6 +15,7 @@ Replaces the seed's ALEGRA hydrocode runs (chapter 4). One module per concept:
     timestep     stable step from elements and contact springs
     integrator   explicit central differences (velocity Verlet form), chunks of steps
     observables  sphere velocities, energies, contact forces, E_K, F_out
+    result       FemResult from the recorded samples
     output       fields (VTX / XDMF) and series
     run          run_problem(problem, comm=...) -> FemResult
     bench, accuracy  speed ratios and accuracy-versus-cost studies (not tests)

@@ -14,108 +14,19 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from .contact_kernels import STAT_ENERGY, STAT_PENETRATION
 from .integrator import CentralDifference, SimulationStopped
-from .observables import PEAK_THRESHOLD, body_sums, energy_error, first_peak, smoothed_rate, worst_jacobian_ratio
+from .observables import body_sums, worst_jacobian_ratio
 from .problem import FemProblem
+from .result import FemResult, assemble_result
 
 log = logging.getLogger(__name__)
 
 #: Stop when a cell's Jacobian falls to this fraction of its initial value (inverted or nearly).
 MIN_JACOBIAN_RATIO = 0.05
-
-
-@dataclass
-class FemResult:
-    """What one FEM run produced (plain arrays and numbers; full-sphere values).
-
-    Series (n_samples rows): t_us; head_v_m_s; sphere_v_m_s, sphere_ke_J (total),
-    sphere_ke_trans_J, sphere_strain_J, sphere_vibration_J (n, N); contact_force_kN
-    (penalty sum at the sample step), contact_force_smooth_kN (impulse rate over
-    force_window_us), contact_impulse_kN_us, penetration_mm (n, n_contacts);
-    kinetic_J, strain_J, contact_J, absorbed_J, total_J, momentum_mg_mm_us (n,).
-    contacts : (n_contacts,) (left, right, kind) of the resolved contacts.
-    Scalars: E_K, t_peak_us (first peak of the tail's translational KE / KE_in),
-    F_out_kN, t_F_out_us (first peak of the smoothed tail-wall force), KE_in_J (the head sphere's
-    initial kinetic energy with the mesh's masses), first_contact_us ((closed, opened) per contact),
-    energy_error, momentum_error (free ends only), steps, dt_us, stable_dt_us,
-    elements, dofs, kernel_s (time in the step loop), wall_s (whole run).
-    """
-
-    problem: FemProblem
-    series: dict = field(default_factory=dict)
-    contacts: tuple = ()
-    first_contact_us: tuple = ()
-    E_K: float | None = None
-    t_peak_us: float | None = None
-    F_out_kN: float | None = None
-    t_F_out_us: float | None = None
-    KE_in_J: float = 0.0
-    energy_error: float | None = None
-    momentum_error: float | None = None
-    steps: int = 0
-    dt_us: float = 0.0
-    stable_dt_us: float = 0.0
-    elements: int = 0
-    dofs: int = 0
-    nodes: int = 0
-    kernel_s: float = 0.0
-    wall_s: float = 0.0
-    max_penetration_fraction: float | None = None
-    interrupted: bool = False
-    warnings: list = field(default_factory=list)
-
-    @property
-    def t_us(self) -> np.ndarray:
-        return self.series.get("t_us", np.zeros(0))
-
-    @property
-    def head_v_m_s(self) -> np.ndarray:
-        return self.series.get("head_v_m_s", np.zeros(0))
-
-    def contact_index(self, left: int, right: int) -> int:
-        return [c[:2] for c in self.contacts].index((left, right))
-
-    def contact_time_us(self, k: int) -> float | None:
-        """Duration of contact k's first closure: from the step it closed to the step it opened (±Δt);
-        an opening counts once it has lasted force_window_us (single nodes flickering do not end it)."""
-        on, off = self.first_contact_us[k]
-        return None if math.isnan(off) else float(off - on)
-
-    def peak_force_kN(self, k: int) -> float:
-        """Largest smoothed force of contact k."""
-        return float(np.max(self.series["contact_force_smooth_kN"][:, k]))
-
-    def summary(self) -> dict:
-        keys = ("E_K", "t_peak_us", "F_out_kN", "t_F_out_us", "KE_in_J", "energy_error", "momentum_error", "steps",
-                "dt_us", "stable_dt_us", "elements", "dofs", "nodes", "kernel_s", "wall_s", "max_penetration_fraction",
-                "interrupted")
-        return {k: getattr(self, k) for k in keys} | {"warnings": list(self.warnings)}
-
-
-def contact_duration(t_us: np.ndarray, force: np.ndarray, *, fraction: float = 1e-3) -> float | None:
-    """Time the first pulse of ``force`` spends above ``fraction`` of its peak (linear at the crossings)."""
-    force = np.asarray(force)
-    if len(force) < 3 or force.max() <= 0:
-        return None
-    level = fraction * force.max()
-    on = np.flatnonzero(force > level)
-    start = on[0]
-    after = np.flatnonzero(force[start:] <= level)
-    if len(after) == 0:
-        return None
-    end = start + after[0]
-
-    def cross(i0, i1):
-        f0, f1 = force[i0] - level, force[i1] - level
-        return t_us[i0] + (t_us[i1] - t_us[i0]) * f0 / (f0 - f1)
-
-    t0 = cross(start - 1, start) if start > 0 else t_us[0]
-    return float(cross(end - 1, end) - t0)
 
 
 class FemModel:
@@ -216,82 +127,6 @@ class _Recorder:
         self.rows["absorbed"].append(m.comm.allreduce(it.absorbed_J, op=MPI.SUM))
 
 
-def _assemble_result(model: FemModel, recorder: _Recorder, wall_s: float, interrupted: bool) -> FemResult:
-    p = model.problem
-    frac = p.model_fraction
-    n = p.spheres
-    rows = recorder.rows
-    t = np.array(rows["t_us"])
-    bodies = np.array(rows["bodies"]).reshape(len(t), model.n_bodies, 4) / frac
-    n_contacts = 0 if model.contact is None else len(model.contact.contacts)
-    force = np.array(rows["force"]).reshape(len(t), n_contacts) / frac
-    impulse = np.array(rows["impulse"]).reshape(len(t), n_contacts) / frac
-    mass, momentum, ke, strain = (bodies[:, :, k] for k in range(4))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        velocity = np.where(mass > 0, momentum / mass, 0.0)
-        ke_trans = np.where(mass > 0, 0.5 * momentum**2 / mass, 0.0)
-    contact_J = np.array(rows["energy"]) / frac
-    absorbed = np.array(rows["absorbed"]) / frac
-    total = ke.sum(axis=1) + strain.sum(axis=1) + contact_J + absorbed
-    series = {
-        "t_us": t,
-        "head_v_m_s": 1000.0 * velocity[:, 0],
-        "sphere_v_m_s": 1000.0 * velocity[:, :n],
-        "sphere_ke_J": ke[:, :n],
-        "sphere_ke_trans_J": ke_trans[:, :n],
-        "sphere_strain_J": strain[:, :n],
-        "sphere_vibration_J": ke[:, :n] - ke_trans[:, :n] + strain[:, :n],
-        "wall_ke_J": ke[:, n:],
-        "wall_strain_J": strain[:, n:],
-        "contact_force_kN": force,
-        "contact_impulse_kN_us": impulse,
-        "contact_force_smooth_kN": smoothed_rate(t, impulse, p.force_window_us),
-        "penetration_mm": np.array(rows["penetration"]).reshape(len(t), n_contacts),
-        "kinetic_J": ke.sum(axis=1),
-        "strain_J": strain.sum(axis=1),
-        "contact_J": contact_J,
-        "absorbed_J": absorbed,
-        "total_J": total,
-        "momentum_mg_mm_us": momentum.sum(axis=1),
-    }
-    contacts = tuple((c.left, c.right, c.kind) for c in model.contact.contacts) if model.contact is not None else ()
-    it = model.integrator
-    first = tuple(zip(it.first_on_us.tolist(), it.first_off_us.tolist()))
-    ke_in = float(ke[0, 0]) if len(t) else p.ke_in_J
-    result = FemResult(p, series, contacts, first, KE_in_J=ke_in, steps=model.integrator.steps, dt_us=model.dt,
-                       stable_dt_us=model.step.stable_us, elements=model.elements, dofs=model.dofs, nodes=model.nodes,
-                       kernel_s=model.integrator.kernel_s, wall_s=wall_s, interrupted=interrupted)
-    if len(t) == 0:
-        return result
-    result.energy_error = energy_error(total, total[0])
-    if p.head_wall == "none" and p.tail_wall == "none":
-        p0 = momentum[0, 0]
-        result.momentum_error = float(np.max(np.abs(series["momentum_mg_mm_us"] - p0)) / p0)
-    if n_contacts:
-        result.max_penetration_fraction = float(np.max(series["penetration_mm"] / model.hertz_overlap_mm[None, :]))
-    tail_ke = ke_trans[:, n - 1]
-    if n == 1:
-        result.E_K, result.t_peak_us = 1.0, 0.0
-    else:
-        t_peak, value, plateau = first_peak(t, tail_ke, threshold=PEAK_THRESHOLD * ke_in)
-        if value is not None:
-            result.E_K, result.t_peak_us = value / ke_in, t_peak
-            if plateau:
-                result.warnings.append("the tail sphere's kinetic energy had not fallen after its peak by the end of the "
-                                       "run (a free tail sphere flying off: E_K is its plateau)")
-        else:
-            result.warnings.append("no first peak of the tail sphere's kinetic energy in the simulated time")
-    if p.tail_wall != "none" and n_contacts:
-        k = result.contact_index(n - 1, n)
-        f_s = series["contact_force_smooth_kN"][:, k]
-        t_f, f_peak, plateau = first_peak(t, f_s, threshold=PEAK_THRESHOLD * max(f_s.max(), 1e-300))
-        if f_peak is not None and not plateau:
-            result.F_out_kN, result.t_F_out_us = f_peak, t_f
-        else:
-            result.warnings.append("no first peak of the tail-wall force in the simulated time")
-    return result
-
-
 def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
     """Run ``problem`` on ``comm`` (collective); ``progress(t_us, duration_us)`` is called between chunks.
 
@@ -333,13 +168,13 @@ def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
     except KeyboardInterrupt:
         interrupted = True
     except SimulationStopped as stop:
-        stop.partial = _assemble_result(model, recorder, time.perf_counter() - start, True)
+        stop.partial = assemble_result(model, recorder.rows, time.perf_counter() - start, True)
         stop.partial.warnings.append(str(stop))
         raise
     finally:
         if writer is not None:
             writer.close()
-    return _assemble_result(model, recorder, time.perf_counter() - start, interrupted)
+    return assemble_result(model, recorder.rows, time.perf_counter() - start, interrupted)
 
 
 def _write_fields(model, writer, t_us):

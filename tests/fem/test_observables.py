@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from fem.observables import first_peak, smoothed_rate
-from fem.run import contact_duration
+from fem.result import contact_duration
 
 
 def test_first_peak_of_a_pulse_is_refined_between_samples():
