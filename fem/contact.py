@@ -105,6 +105,11 @@ class PenaltyContact:
         self.mine = (np.arange(passes) % self.comm.size) == self.comm.rank
         self.pass_stats = np.zeros((passes, ck.N_STATS))
         self._reduce = np.zeros(self.force.size + self.pass_stats.size)
+        # search grids kept between steps, rebuilt when a patch node has moved more than skin/2
+        self.skin = float(self.d_search.max()) if passes else 0.0
+        self.x_build = np.full_like(self.x, np.inf)
+        self.grids = None
+        self.rebuilds = 0
 
     # ---- setup ----
     def _surface(self, fem_mesh, layout, tag, problem) -> Surface:
@@ -170,9 +175,13 @@ class PenaltyContact:
         """Gather the patch displacements, compute this rank's passes, sum over the ranks (collective)."""
         self.exchange.gather(u, self.u)
         np.add(self.exchange.coords, self.u, out=self.x)
+        if self.grids is None or ck.moved_beyond(self.x, self.x_build, 0.5 * self.skin):
+            self.grids = ck.build_grids(self.x, self.kinds, self.facet_ptr, self.facets, self.d_search, self.skin)
+            self.x_build[:] = self.x
+            self.rebuilds += 1
         ck.contact_forces(self.x, self.kinds, self.mine, self.eps, self.d_search, self.sign, self.plane_z,
-                          self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facet_ptr,
-                          self.facets, self.force, self.pass_stats)
+                          self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facets,
+                          self.grids, self.force, self.pass_stats)
         if self.comm.size > 1:
             n = self.force.size
             buffer = self._reduce

@@ -23,11 +23,14 @@ with A_s fixed f = −∂W/∂x (the closest-point distance has gradient m). Nod
 rigid plane (point z₀, normal ±z): g = ±(z_s − z₀), f_s = ε A_s (−g) n, the wall
 takes the reaction.
 
-The search is bucketed: every master facet's transverse bounding box (x in
-2-D, (x, y) in 3-D, inflated by d_search) is binned on a uniform grid (bins
-of the mean facet size) built from the current coordinates each step; a slave
-node tests only the facets of its bin whose inflated box, axial extent
-included, holds it, so a pass costs O(slave nodes + facets).
+The search is bucketed and kept between steps (a Verlet list with a skin):
+every master facet's box — transversally (x in 2-D, (x, y) in 3-D) inflated by
+d_search·(|n_t| + TILT_MARGIN) + skin, axially by d_search + skin — is binned
+on a uniform grid of 0.4 × the mean box size (:func:`build_grids`); a slave node tests
+only the facets of its bin whose box holds it, against the current
+coordinates. The grids are rebuilt when a patch node has moved more than
+skin/2 since they were built, so they stay conservative; a pass then costs
+O(slave nodes) per step.
 
 In parallel each rank runs a share of the passes (round-robin, independent of
 the partition) and a sum over the ranks completes forces and statistics.
@@ -48,14 +51,37 @@ N_STATS = 4
 TILT_MARGIN = 0.25
 #: Bins per transverse axis, at most.
 MAX_BINS = 256
+#: Bin size / mean facet box size (smaller bins: fewer facets per bin, more bins per facet;
+#: grids are rebuilt rarely, so the slave loop is what counts).
+BIN_FRACTION = 0.4
 PASS_FACET, PASS_PLANE = 0, 1
+#: Columns of the per-pass grid parameters.
+G_X0, G_X1, G_Y0, G_Y1, G_CX, G_CY, G_NX, G_NY = range(8)
 
 
 @numba.njit(cache=True, inline="always")
-def _facet_box(x, facets, frames, f, d_search, box):
-    """Box of the points whose foot point can fall on facet f with |g| < d_search:
-    box = (x0, x1, y0, y1, z0, z1) (2-D: y = 0, z = x[1]). Transversally the facet's box grows by
-    d_search·(|n_t| + TILT_MARGIN) (n_t: the normal's transverse part), axially by d_search."""
+def _normal(x, facets, f, n):
+    """Outward unit normal of facet f (current coordinates) into n."""
+    a, b = facets[f, 0], facets[f, 1]
+    if x.shape[1] == 2:
+        t0, t1 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+        length = np.sqrt(t0 * t0 + t1 * t1)
+        n[0], n[1] = t1 / length, -t0 / length
+        return
+    c = facets[f, 2]
+    e10, e11, e12 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+    e20, e21, e22 = x[c, 0] - x[a, 0], x[c, 1] - x[a, 1], x[c, 2] - x[a, 2]
+    c0 = e11 * e22 - e12 * e21
+    c1 = e12 * e20 - e10 * e22
+    c2 = e10 * e21 - e11 * e20
+    area2 = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    n[0], n[1], n[2] = c0 / area2, c1 / area2, c2 / area2
+
+
+@numba.njit(cache=True)
+def _facet_box(x, facets, f, d_search, skin, n, box):
+    """Box (x0, x1, y0, y1, z0, z1) of the points within d_search of facet f, plus the skin
+    (2-D: y = 0, z = x[1])."""
     bs = x.shape[1]
     box[0] = box[2] = box[4] = 1e300
     box[1] = box[3] = box[5] = -1e300
@@ -68,69 +94,122 @@ def _facet_box(x, facets, frames, f, d_search, box):
         if bs == 3:
             box[2] = min(box[2], x[p, 1])
             box[3] = max(box[3], x[p, 1])
-    if bs == 3:
-        tilt = np.sqrt(frames[f, 0] ** 2 + frames[f, 1] ** 2)
-    else:
-        tilt = abs(frames[f, 0])
-    margin = d_search * min(tilt + TILT_MARGIN, 1.0)
+    _normal(x, facets, f, n)
+    tilt = np.sqrt(n[0] ** 2 + n[1] ** 2) if bs == 3 else abs(n[0])
+    margin = d_search * min(tilt + TILT_MARGIN, 1.0) + skin
     box[0] -= margin
     box[1] += margin
-    box[4] -= d_search
-    box[5] += d_search
+    box[4] -= d_search + skin
+    box[5] += d_search + skin
     if bs == 3:
         box[2] -= margin
         box[3] += margin
     else:
         box[2] = 0.0
         box[3] = 0.0
-    return margin
 
 
 @numba.njit(cache=True)
-def facet_frames(x, facets, frames):
-    """Per facet (n_f, 12): outward unit normal (0:bs); 2-D t/|t|² (3:5); 3-D the edges
-    e₁ = p₂ − p₁, e₂ = p₃ − p₁ (3:9) (9:12 unused)."""
+def _bin_range(box, params, bs):
+    p = params
+    nx, ny = int(p[G_NX]), int(p[G_NY])
+    i0, i1 = int((box[0] - p[G_X0]) / p[G_CX]), min(int((box[1] - p[G_X0]) / p[G_CX]), nx - 1)
+    if bs == 3:
+        j0, j1 = int((box[2] - p[G_Y0]) / p[G_CY]), min(int((box[3] - p[G_Y0]) / p[G_CY]), ny - 1)
+    else:
+        j0, j1 = 0, 0
+    return i0, i1, j0, j1
+
+
+@numba.njit(cache=True)
+def build_grids(x, kinds, facet_ptr, facets, d_search, skin):
+    """The bucket grids of every facet pass for the coordinates x (n_patch, bs).
+
+    Returns params (P, 8) (see G_*), bin_ptr (P + 1,) first global bin of each pass,
+    bin_start (B + 1,) and members (M,) the facets of each global bin (CSR), bin_z (B, 2) the
+    axial range of each bin's boxes, and boxes (F, 6) of every facet.
+    """
     bs = x.shape[1]
-    for f in range(facets.shape[0]):
-        a, b = facets[f, 0], facets[f, 1]
-        if bs == 2:
-            t0, t1 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
-            length2 = t0 * t0 + t1 * t1
-            length = np.sqrt(length2)
-            frames[f, 0], frames[f, 1] = t1 / length, -t0 / length
-            frames[f, 3], frames[f, 4] = t0 / length2, t1 / length2
+    passes = len(kinds)
+    params = np.zeros((passes, 8))
+    boxes = np.zeros((facets.shape[0], 6))
+    bin_ptr = np.zeros(passes + 1, dtype=np.int64)
+    n = np.empty(bs)
+    box = np.empty(6)
+    for q in range(passes):
+        f0, f1 = facet_ptr[q], facet_ptr[q + 1]
+        nb = 0
+        if kinds[q] == PASS_FACET and f1 > f0:
+            gx0, gx1, gy0, gy1, extent = 1e300, -1e300, 1e300, -1e300, 0.0
+            for f in range(f0, f1):
+                _facet_box(x, facets, f, d_search[q], skin, n, box)
+                for k in range(6):
+                    boxes[f, k] = box[k]
+                gx0, gx1 = min(gx0, box[0]), max(gx1, box[1])
+                gy0, gy1 = min(gy0, box[2]), max(gy1, box[3])
+                extent += box[1] - box[0]
+            cell = max(BIN_FRACTION * extent / (f1 - f0), 1e-9)
+            nx = min(int((gx1 - gx0) / cell) + 1, MAX_BINS)
+            ny = min(int((gy1 - gy0) / cell) + 1, MAX_BINS) if bs == 3 else 1
+            params[q, G_X0], params[q, G_X1], params[q, G_Y0], params[q, G_Y1] = gx0, gx1, gy0, gy1
+            params[q, G_CX], params[q, G_CY] = (gx1 - gx0) / nx + 1e-300, (gy1 - gy0) / ny + 1e-300
+            params[q, G_NX], params[q, G_NY] = nx, ny
+            nb = nx * ny
+        bin_ptr[q + 1] = bin_ptr[q] + nb
+    bins = bin_ptr[-1]
+    bin_start = np.zeros(bins + 1, dtype=np.int64)
+    bin_z = np.empty((bins, 2))
+    bin_z[:, 0] = 1e300
+    bin_z[:, 1] = -1e300
+    for q in range(passes):
+        if bin_ptr[q + 1] == bin_ptr[q]:
             continue
-        c = facets[f, 2]
-        e10, e11, e12 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
-        e20, e21, e22 = x[c, 0] - x[a, 0], x[c, 1] - x[a, 1], x[c, 2] - x[a, 2]
-        c0 = e11 * e22 - e12 * e21
-        c1 = e12 * e20 - e10 * e22
-        c2 = e10 * e21 - e11 * e20
-        area2 = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-        frames[f, 0], frames[f, 1], frames[f, 2] = c0 / area2, c1 / area2, c2 / area2
-        frames[f, 3], frames[f, 4], frames[f, 5] = e10, e11, e12
-        frames[f, 6], frames[f, 7], frames[f, 8] = e20, e21, e22
+        ny = int(params[q, G_NY])
+        for f in range(facet_ptr[q], facet_ptr[q + 1]):
+            i0, i1, j0, j1 = _bin_range(boxes[f], params[q], bs)
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    bin_start[bin_ptr[q] + i * ny + j + 1] += 1
+    for b in range(bins):
+        bin_start[b + 1] += bin_start[b]
+    fill = bin_start[:-1].copy()
+    members = np.empty(bin_start[-1], dtype=np.int64)
+    for q in range(passes):
+        if bin_ptr[q + 1] == bin_ptr[q]:
+            continue
+        ny = int(params[q, G_NY])
+        for f in range(facet_ptr[q], facet_ptr[q + 1]):
+            i0, i1, j0, j1 = _bin_range(boxes[f], params[q], bs)
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    b = bin_ptr[q] + i * ny + j
+                    members[fill[b]] = f
+                    fill[b] += 1
+                    bin_z[b, 0] = min(bin_z[b, 0], boxes[f, 4])
+                    bin_z[b, 1] = max(bin_z[b, 1], boxes[f, 5])
+    return params, bin_ptr, bin_start, members, bin_z, boxes
 
 
 @numba.njit(cache=True, inline="always")
-def _closest(x, facets, frames, f, xs, out_w):
-    """Distance from xs to facet f, the closest point's shape weights in out_w (≥ 0, sum 1).
-    Returns (distance, side) with side = (xs − p₁)·n (negative behind the facet's plane)."""
+def _closest(x, facets, f, xs, out_w):
+    """Distance from xs to facet f (current coordinates), the closest point's shape weights in
+    out_w (≥ 0, sum 1). Returns (distance, side), side = (xs − p₁)·n (negative behind its plane)."""
     bs = x.shape[1]
     a, b = facets[f, 0], facets[f, 1]
     if bs == 2:
         t0, t1 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+        length2 = t0 * t0 + t1 * t1
         d0, d1 = xs[0] - x[a, 0], xs[1] - x[a, 1]
-        xi = min(max(d0 * frames[f, 3] + d1 * frames[f, 4], 0.0), 1.0)
+        xi = min(max((d0 * t0 + d1 * t1) / length2, 0.0), 1.0)
         out_w[0], out_w[1] = 1.0 - xi, xi
         r0, r1 = d0 - xi * t0, d1 - xi * t1
-        return np.sqrt(r0 * r0 + r1 * r1), d0 * frames[f, 0] + d1 * frames[f, 1]
+        return np.sqrt(r0 * r0 + r1 * r1), (d0 * t1 - d1 * t0) / np.sqrt(length2)
     c = facets[f, 2]
     # Ericson, Real-Time Collision Detection (2005), §5.1.5: closest point on triangle abc to p
-    ab0, ab1, ab2 = frames[f, 3], frames[f, 4], frames[f, 5]
-    ac0, ac1, ac2 = frames[f, 6], frames[f, 7], frames[f, 8]
+    ab0, ab1, ab2 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+    ac0, ac1, ac2 = x[c, 0] - x[a, 0], x[c, 1] - x[a, 1], x[c, 2] - x[a, 2]
     ap0, ap1, ap2 = xs[0] - x[a, 0], xs[1] - x[a, 1], xs[2] - x[a, 2]
-    side = ap0 * frames[f, 0] + ap1 * frames[f, 1] + ap2 * frames[f, 2]
+    side = (ap0 * (ab1 * ac2 - ab2 * ac1) + ap1 * (ab2 * ac0 - ab0 * ac2) + ap2 * (ab0 * ac1 - ab1 * ac0))  # × |n|
     d1 = ab0 * ap0 + ab1 * ap1 + ab2 * ap2
     d2 = ac0 * ap0 + ac1 * ap1 + ac2 * ap2
     if d1 <= 0.0 and d2 <= 0.0:
@@ -167,48 +246,14 @@ def _closest(x, facets, frames, f, xs, out_w):
 
 
 @numba.njit(cache=True)
-def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, stats_row, sign):
-    """One node-to-facet pass; adds forces to ``force`` (n_patch, bs); accumulates stats_row."""
+def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, params, bin0, bin_start, members, bin_z,
+                    boxes, force, stats_row, sign):
+    """One node-to-facet pass on its grid (params, bins from bin0); adds to force, accumulates stats_row."""
     bs = x.shape[1]
-    nf = facets.shape[0]
-    if nf == 0 or len(slave_nodes) == 0:
+    if len(slave_nodes) == 0 or params[G_NX] == 0:
         return
-    frames = np.empty((nf, 12))
-    facet_frames(x, facets, frames)
-    boxes = np.empty((nf, 6))
-    box = np.empty(6)
-    gx0, gx1, gy0, gy1 = 1e300, -1e300, 1e300, -1e300
-    extent = 0.0
-    for f in range(nf):
-        margin = _facet_box(x, facets, frames, f, d_search, box)
-        for k in range(6):
-            boxes[f, k] = box[k]
-        gx0, gx1 = min(gx0, box[0]), max(gx1, box[1])
-        gy0, gy1 = min(gy0, box[2]), max(gy1, box[3])
-        extent += box[1] - box[0] - 2.0 * margin
-    cell = max(0.5 * extent / nf, 1e-9)
-    nx = min(int((gx1 - gx0) / cell) + 1, MAX_BINS)
-    ny = min(int((gy1 - gy0) / cell) + 1, MAX_BINS) if bs == 3 else 1
-    cx = (gx1 - gx0) / nx + 1e-300
-    cy = (gy1 - gy0) / ny + 1e-300
-    counts = np.zeros(nx * ny + 1, dtype=np.int64)
-    for f in range(nf):
-        i0, i1 = int((boxes[f, 0] - gx0) / cx), min(int((boxes[f, 1] - gx0) / cx), nx - 1)
-        j0, j1 = (int((boxes[f, 2] - gy0) / cy), min(int((boxes[f, 3] - gy0) / cy), ny - 1)) if bs == 3 else (0, 0)
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                counts[i * ny + j + 1] += 1
-    for b in range(nx * ny):
-        counts[b + 1] += counts[b]
-    fill = counts[:-1].copy()
-    members = np.empty(counts[-1], dtype=np.int64)
-    for f in range(nf):
-        i0, i1 = int((boxes[f, 0] - gx0) / cx), min(int((boxes[f, 1] - gx0) / cx), nx - 1)
-        j0, j1 = (int((boxes[f, 2] - gy0) / cy), min(int((boxes[f, 3] - gy0) / cy), ny - 1)) if bs == 3 else (0, 0)
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                members[fill[i * ny + j]] = f
-                fill[i * ny + j] += 1
+    gx0, gx1, gy0, gy1 = params[G_X0], params[G_X1], params[G_Y0], params[G_Y1]
+    cx, cy, nx, ny = params[G_CX], params[G_CY], int(params[G_NX]), int(params[G_NY])
     w = np.empty(bs)
     best_n = np.empty(bs)
     best_w = np.empty(bs)
@@ -221,32 +266,31 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, st
             continue
         i = min(int((xs[0] - gx0) / cx), nx - 1)
         j = min(int((xs[1] - gy0) / cy), ny - 1) if bs == 3 else 0
-        b = i * ny + j
+        b = bin0 + i * ny + j
+        if xs[bs - 1] < bin_z[b, 0] or xs[bs - 1] > bin_z[b, 1]:
+            continue
         best_d = 1e300
         best_side = 0.0
         best_f = -1
-        for m in range(counts[b], counts[b + 1]):
+        for m in range(bin_start[b], bin_start[b + 1]):
             f = members[m]
-            if xs[0] < boxes[f, 0] or xs[0] > boxes[f, 1]:
+            if xs[0] < boxes[f, 0] or xs[0] > boxes[f, 1] or xs[bs - 1] < boxes[f, 4] or xs[bs - 1] > boxes[f, 5]:
                 continue
             if bs == 3 and (xs[1] < boxes[f, 2] or xs[1] > boxes[f, 3]):
                 continue
-            if xs[bs - 1] < boxes[f, 4] or xs[bs - 1] > boxes[f, 5]:
-                continue
-            dist, side = _closest(x, facets, frames, f, xs, w)
+            dist, side = _closest(x, facets, f, xs, w)
             if dist < best_d:
                 best_d, best_side, best_f = dist, side, f
                 for a in range(bs):
                     best_w[a] = w[a]
         if best_f < 0 or best_side >= 0.0 or best_d >= d_search or best_d == 0.0:
             continue
-        best_g = -best_d
         for c in range(bs):  # outward direction m = (q − x_s)/|q − x_s|
             q = 0.0
             for a in range(bs):
                 q += best_w[a] * x[facets[best_f, a], c]
             best_n[c] = (q - xs[c]) / best_d
-        p = eps * slave_area[k] * (-best_g)
+        p = eps * slave_area[k] * best_d
         for c in range(bs):
             force[s, c] += p * best_n[c]
         for a in range(bs):
@@ -254,8 +298,8 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, force, st
             for c in range(bs):
                 force[node, c] -= p * best_w[a] * best_n[c]
         stats_row[STAT_FORCE] += sign * p * best_n[bs - 1]
-        stats_row[STAT_ENERGY] += 0.5 * eps * slave_area[k] * best_g * best_g
-        stats_row[STAT_PENETRATION] = max(stats_row[STAT_PENETRATION], -best_g)
+        stats_row[STAT_ENERGY] += 0.5 * eps * slave_area[k] * best_d * best_d
+        stats_row[STAT_PENETRATION] = max(stats_row[STAT_PENETRATION], best_d)
         stats_row[STAT_ACTIVE] += 1.0
 
 
@@ -277,10 +321,22 @@ def node_plane_pass(x, slave_nodes, slave_area, z_plane, normal_z, eps, force, s
 
 
 @numba.njit(cache=True)
+def moved_beyond(x, x_build, limit):
+    """True when a node of x has moved more than ``limit`` (any component) since x_build."""
+    for i in range(x.shape[0]):
+        for c in range(x.shape[1]):
+            if abs(x[i, c] - x_build[i, c]) > limit:
+                return True
+    return False
+
+
+@numba.njit(cache=True)
 def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, slave_ptr, slave_nodes,
-                   slave_area, facet_ptr, facets, force, pass_stats):
+                   slave_area, facets, grids, force, pass_stats):
     """The passes q with mine[q]: force (n_patch, bs) and pass_stats (n_passes, N_STATS) are overwritten
-    (zero for the passes of other ranks, so that a sum over the ranks completes both)."""
+    (zero for the passes of other ranks, so that a sum over the ranks completes both).
+    grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes)."""
+    params, bin_ptr, bin_start, members, bin_z, boxes = grids
     force[:] = 0.0
     pass_stats[:] = 0.0
     for q in range(len(kinds)):
@@ -289,8 +345,8 @@ def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, s
         s0, s1 = slave_ptr[q], slave_ptr[q + 1]
         row = pass_stats[q]
         if kinds[q] == PASS_FACET:
-            node_facet_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], facets[facet_ptr[q]:facet_ptr[q + 1]],
-                            eps[q], d_search[q], force, row, sign[q])
+            node_facet_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], facets, eps[q], d_search[q], params[q],
+                            bin_ptr[q], bin_start, members, bin_z, boxes, force, row, sign[q])
         else:
             node_plane_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], plane_z[q], plane_normal[q], eps[q],
                             force, row, sign[q])

@@ -130,7 +130,7 @@ class FemProblem:
     dt_safety: float = 0.9
     timestep_us: float | None = None
     penalty_factor: float = 5.0
-    max_penetration_fraction: float = 0.5
+    max_penetration_fraction: float = 0.1
     duration_us: float = 100.0
     sample_interval_us: float = 0.05
     force_window_us: float = 0.5
