@@ -35,5 +35,5 @@ def test_absorbing_far_faces_take_energy_and_the_account_closes():
     result = block("absorbing")
     absorbed = result.series["absorbed_J"][-1] / result.KE_in_J
     assert 0.02 < absorbed < 0.2  # measured 0.094
-    assert result.energy_error < 0.01  # K + U + W_contact + absorbed: measured 7e-6
+    assert result.energy_error < 0.01  # K + U + W_contact + absorbed: measured 8e-6
     assert abs(result.head_v_m_s[-1]) < 10.0 * (1.0 - 0.5 * absorbed)
