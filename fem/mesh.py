@@ -108,6 +108,10 @@ class FemMesh:
         return dict(sorted(total.items()))
 
 
+class MeshBuildError(RuntimeError):
+    """Raised on the other ranks when rank 0 could not build the mesh (its message included)."""
+
+
 def build_gmsh_model(gmsh, problem):
     """ADAPTER (to be replaced by the scene layer): build ``problem``'s chain in ``gmsh.model`` with ``meshes/``.
 
@@ -176,21 +180,22 @@ def model_to_fem_mesh(model, comm, *, dim: int, contacts, wall_size_mm, model_fr
 def fem_mesh(problem, comm) -> FemMesh:
     """Mesh ``problem`` with gmsh on rank 0 and distribute it over ``comm``.
 
-    A failure while building (bad sizes, too many cells) is raised on every rank.
+    A failure while building (bad sizes, too many cells) is raised on rank 0 as it is and on the
+    other ranks as :class:`MeshBuildError` with its message.
     """
     from meshes.session import gmsh_session
 
     if comm.rank != 0:
         error = comm.bcast(None, root=0)
         if error is not None:
-            raise error
+            raise MeshBuildError(f"rank 0 could not build the mesh: {error}")
         return model_to_fem_mesh(None, comm, dim=problem.dim, contacts=None, wall_size_mm=None,
                                  model_fraction=problem.model_fraction)
     with gmsh_session() as gmsh:
         try:
             contacts, wall_size = build_gmsh_model(gmsh, problem)
         except Exception as exc:  # every rank must learn of it, or the others wait forever
-            comm.bcast(exc, root=0)
+            comm.bcast(f"{type(exc).__name__}: {exc}", root=0)
             raise
         comm.bcast(None, root=0)
         return model_to_fem_mesh(gmsh.model, comm, dim=problem.dim, contacts=contacts, wall_size_mm=wall_size,
