@@ -26,3 +26,17 @@ def test_two_ranks_give_the_serial_head_velocity(case, tmp_path):
     v = np.array(parallel["head_v_m_s"])
     # only the summation order differs (K·u rows, reductions): measured 4e-12 (axisymmetric)
     assert np.max(np.abs(v - serial.head_v_m_s)) <= 1e-8 * fields.get("velocity_m_s", 10.0)
+
+
+def test_a_mesh_that_cannot_be_built_stops_both_ranks_with_the_reason(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    from fem_helpers import MPIEXEC, ROOT, SCRIPT
+
+    fields = {"radii_mm": [5.0], "tail_wall": "rigid", "max_elements": 10}
+    done = subprocess.run([str(MPIEXEC), "-n", "2", sys.executable, str(SCRIPT), "run", str(tmp_path / "x.json"),
+                           json.dumps(fields)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode != 0  # no hang: the other rank is told
+    assert "MeshBuildError: rank 0 could not build the mesh" in done.stderr and "max_elements" in done.stderr
