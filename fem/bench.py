@@ -34,7 +34,7 @@ FIG44 = FemProblem(radii_mm=tuple(5.0 * 0.93**i for i in range(5)), material=TI6
 FIG44_TIMING = FIG44.replace(h_contact_mm=0.1)
 #: The 3-D quarter model of the speed-up measurement (two spheres, ~60 k tetrahedra).
 QUARTER = FemProblem(radii_mm=(5.0, 5.0), dim=3, symmetry="quarter", h_contact_mm=0.05, h_bulk_mm=0.35,
-                     duration_us=2.0, sample_interval_us=1.0)
+                     duration_us=5.0, sample_interval_us=1.0)
 
 
 def _best(functions: dict, repeats: int, inner: int) -> dict:

@@ -180,8 +180,8 @@ class PenaltyContact:
             self.x_build[:] = self.x
             self.rebuilds += 1
         ck.contact_forces(self.x, self.kinds, self.mine, self.eps, self.d_search, self.sign, self.plane_z,
-                          self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facets,
-                          self.grids, self.force, self.pass_stats)
+                          self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facet_ptr,
+                          self.facets, self.grids, self.force, self.pass_stats)
         if self.comm.size > 1:
             n = self.force.size
             buffer = self._reduce

@@ -246,12 +246,29 @@ def _closest(x, facets, f, xs, out_w):
 
 
 @numba.njit(cache=True)
-def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, params, bin0, bin_start, members, bin_z,
-                    boxes, force, stats_row, sign):
-    """One node-to-facet pass on its grid (params, bins from bin0); adds to force, accumulates stats_row."""
+def node_facet_pass(x, slave_nodes, slave_area, facets, f0, f1, eps, d_search, params, bin0, bin_start, members,
+                    bin_z, boxes, force, stats_row, sign):
+    """One node-to-facet pass against facets f0:f1 on its grid (params, bins from bin0); adds to force,
+    accumulates stats_row."""
     bs = x.shape[1]
     if len(slave_nodes) == 0 or params[G_NX] == 0:
         return
+    normals = np.zeros((x.shape[0], bs))  # the master surface's nodal normals (facet-size weighted)
+    for f in range(f0, f1):
+        a, b = facets[f, 0], facets[f, 1]
+        if bs == 2:
+            n0, n1, n2 = x[b, 1] - x[a, 1], x[a, 0] - x[b, 0], 0.0
+        else:
+            c = facets[f, 2]
+            e10, e11, e12 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+            e20, e21, e22 = x[c, 0] - x[a, 0], x[c, 1] - x[a, 1], x[c, 2] - x[a, 2]
+            n0, n1, n2 = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+        for k in range(bs):
+            node = facets[f, k]
+            normals[node, 0] += n0
+            normals[node, 1] += n1
+            if bs == 3:
+                normals[node, 2] += n2
     gx0, gx1, gy0, gy1 = params[G_X0], params[G_X1], params[G_Y0], params[G_Y1]
     cx, cy, nx, ny = params[G_CX], params[G_CY], int(params[G_NX]), int(params[G_NY])
     w = np.empty(bs)
@@ -285,11 +302,15 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, eps, d_search, params, b
                     best_w[a] = w[a]
         if best_f < 0 or best_side >= 0.0 or best_d >= d_search or best_d == 0.0:
             continue
-        for c in range(bs):  # outward direction m = (q − x_s)/|q − x_s|
-            q = 0.0
+        length = 0.0  # direction: the nodal normals interpolated at the closest point (continuous)
+        for c in range(bs):
+            best_n[c] = 0.0
             for a in range(bs):
-                q += best_w[a] * x[facets[best_f, a], c]
-            best_n[c] = (q - xs[c]) / best_d
+                best_n[c] += best_w[a] * normals[facets[best_f, a], c]
+            length += best_n[c] * best_n[c]
+        length = np.sqrt(length)
+        for c in range(bs):
+            best_n[c] /= length
         p = eps * slave_area[k] * best_d
         for c in range(bs):
             force[s, c] += p * best_n[c]
@@ -332,7 +353,7 @@ def moved_beyond(x, x_build, limit):
 
 @numba.njit(cache=True)
 def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, slave_ptr, slave_nodes,
-                   slave_area, facets, grids, force, pass_stats):
+                   slave_area, facet_ptr, facets, grids, force, pass_stats):
     """The passes q with mine[q]: force (n_patch, bs) and pass_stats (n_passes, N_STATS) are overwritten
     (zero for the passes of other ranks, so that a sum over the ranks completes both).
     grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes)."""
@@ -345,8 +366,8 @@ def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, s
         s0, s1 = slave_ptr[q], slave_ptr[q + 1]
         row = pass_stats[q]
         if kinds[q] == PASS_FACET:
-            node_facet_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], facets, eps[q], d_search[q], params[q],
-                            bin_ptr[q], bin_start, members, bin_z, boxes, force, row, sign[q])
+            node_facet_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], facets, facet_ptr[q], facet_ptr[q + 1], eps[q],
+                            d_search[q], params[q], bin_ptr[q], bin_start, members, bin_z, boxes, force, row, sign[q])
         else:
             node_plane_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], plane_z[q], plane_normal[q], eps[q],
                             force, row, sign[q])

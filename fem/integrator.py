@@ -142,6 +142,11 @@ class CentralDifference:
         self._empty_index = np.zeros(0, np.int32)
         self._acceleration(0.0)
         self._before = self.contact_force.copy()
+        # load the compiled step kernels now, not inside the first timed chunk
+        kick_drift(self.u[:0], self.v[:0], self.a[:0], 0.0)
+        if contact is not None:
+            contact_bookkeeping(contact.stats[:0], self._before[:0], self.impulse[:0], 0.0, 0.0, self.first_on_us[:0],
+                                self._open_since[:0], self.first_off_us[:0], 0.0, self.limit[:0])
         if contact is not None:
             self.first_on_us[contact.stats[:, STAT_ACTIVE] > 0] = 0.0
 
