@@ -13,15 +13,20 @@ continuous where the nearest facet changes (a foot-point rule jumps at the
 edges of slightly concave deformed patches, and those jumps made grazing
 re-contacts chaotic: a serial and a parallel run parted by 1e-5 within 5 µs).
 Penetration g < 0 gives the penalty force and energy (ε kN/mm³, A_s the slave
-node's tributary area, mm², m = (q − x_s)/|q − x_s| the outward direction, = n
-inside a facet)::
+node's tributary area, mm²) along m, the master's nodal normals (facet-size
+weighted averages of the facet normals, current coordinates) interpolated at q
+with the shape weights N and normalised::
 
     p = ε A_s (−g),   f_s = +p m,   f_k = −N_k p m,   W = ½ ε A_s g²
 
-Σ f = 0: every pass conserves linear momentum exactly (action = reaction), and
-with A_s fixed f = −∂W/∂x (the closest-point distance has gradient m). Node on a
-rigid plane (point z₀, normal ±z): g = ±(z_s − z₀), f_s = ε A_s (−g) n, the wall
-takes the reaction.
+Σ f = 0: every pass conserves linear momentum exactly (action = reaction). The
+interpolated normal keeps the force direction continuous where the nearest
+facet changes (a facet's own normal, or (q − x_s)/|q − x_s|, turns by the angle
+between facets there; in 3-D that made a serial and a 2-rank run part by 1e-8
+within 5 µs, now 3e-14 after 14 µs). It differs from −∂W/∂x_s by that angle
+(~h/R); the energy balance measures the effect (1e-7). Node on a rigid plane
+(point z₀, normal ±z): g = ±(z_s − z₀), f_s = ε A_s (−g) n, the wall takes the
+reaction.
 
 The search is bucketed and kept between steps (a Verlet list with a skin):
 every master facet's box — transversally (x in 2-D, (x, y) in 3-D) inflated by
