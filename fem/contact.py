@@ -110,6 +110,7 @@ class PenaltyContact:
         self.x_build = np.full_like(self.x, np.inf)
         self.grids = None
         self.rebuilds = 0
+        self._request = None
 
     # ---- setup ----
     def _surface(self, fem_mesh, layout, tag, problem) -> Surface:
@@ -173,6 +174,12 @@ class PenaltyContact:
     # ---- every step ----
     def compute(self, u: np.ndarray) -> None:
         """Gather the patch displacements, compute this rank's passes, sum over the ranks (collective)."""
+        self.start(u)
+        self.finish()
+
+    def start(self, u: np.ndarray) -> None:
+        """Gather (collective) and compute this rank's passes; in parallel the sum over the ranks is
+        started (non-blocking) so that the caller can compute K·u meanwhile, then call :meth:`finish`."""
         self.exchange.gather(u, self.u)
         np.add(self.exchange.coords, self.u, out=self.x)
         if self.grids is None or ck.moved_beyond(self.x, self.x_build, 0.5 * self.skin):
@@ -182,14 +189,22 @@ class PenaltyContact:
         ck.contact_forces(self.x, self.kinds, self.mine, self.eps, self.d_search, self.sign, self.plane_z,
                           self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facet_ptr,
                           self.facets, self.grids, self.force, self.pass_stats)
+        self._request = None
         if self.comm.size > 1:
             n = self.force.size
             buffer = self._reduce
             buffer[:n] = self.force.ravel()
             buffer[n:] = self.pass_stats.ravel()
-            self.comm.Allreduce(MPI_IN_PLACE(), buffer)
-            self.force.ravel()[:] = buffer[:n]
-            self.pass_stats.ravel()[:] = buffer[n:]
+            self._request = self.comm.Iallreduce(MPI_IN_PLACE(), buffer)
+
+    def finish(self) -> None:
+        """Complete the sum over the ranks and the per-contact stats."""
+        if self._request is not None:
+            self._request.Wait()
+            n = self.force.size
+            self.force.ravel()[:] = self._reduce[:n]
+            self.pass_stats.ravel()[:] = self._reduce[n:]
+            self._request = None
         ck.contact_stats(self.pass_stats, self.contact_of, self.stats)
 
     def add_forces(self, f: np.ndarray) -> None:

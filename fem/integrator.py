@@ -16,7 +16,8 @@ Exactly as velocity Verlet, the momentum change of a body over a step is
 accumulated with the trapezoid rule (:attr:`CentralDifference.impulse`).
 
 Each step: kick + drift (owned dofs) → ``scatter_forward`` of u (ghosts) →
-contact (allgather of the patch nodes) → f_int → acceleration and kick. The
+contact (allgather of the patch nodes, this rank's passes, a non-blocking sum
+over the ranks) → f_int while that sum runs → acceleration and kick. The
 caller runs :meth:`CentralDifference.advance` for a chunk of steps and gets
 control back to sample, write and report progress; a contact that penetrates
 beyond its limit stops the run with :class:`SimulationStopped`.
@@ -155,11 +156,13 @@ class CentralDifference:
         self.u_vector.scatter_forward()
         c = self.contact
         if c is not None:
-            c.compute(self.u)
+            c.start(self.u)  # in parallel its sum over the ranks runs while K·u is computed
+            self.internal.force(self.u, self.f)
+            c.finish()
             patch, own_local, own_canonical = c.force, c.exchange.own_local, c.exchange.own_canonical
         else:
+            self.internal.force(self.u, self.f)
             patch, own_local, own_canonical = self._empty_patch, self._empty_index, self._empty_index
-        self.internal.force(self.u, self.f)
         return accelerate_kick(self.f, patch, own_local, own_canonical, self.dash_nodes, self.dash_c, self.mass_inv,
                                self.v, self.a, 2.0 * dt_half, self.bs)
 
