@@ -29,6 +29,7 @@ Units: mm, µs, mg, kN, GPa (= kN/mm²), J.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -99,3 +100,43 @@ def thornton_restitution(yield_velocity: float, velocity: float) -> float:
         return 1.0
     return math.sqrt(6.0 * math.sqrt(3.0) / 5.0) * math.sqrt(1.0 - r * r / 6.0) * \
         (r / (r + 2.0 * math.sqrt(6.0 / 5.0 - r * r / 5.0))) ** 0.25
+
+
+# --------------------------------------------------------------------------
+# One impact of two spheres, or a sphere on a wall (n = 5/2)
+
+
+@dataclass(frozen=True)
+class HertzImpact:
+    """Hertz numbers of one impact: contact time, maximum overlap, peak force, contact radius at the peak."""
+
+    t_c_us: float
+    delta_max_mm: float
+    F_max_kN: float
+    radius_mm: float
+
+
+def hertz_impact(*, reduced_mass_mg: float, reduced_radius_mm: float, modulus_GPa: float,
+                 speed_mm_us: float) -> HertzImpact:
+    """The closed forms above for m*, R*, E* and the closing speed v (n = 5/2)."""
+    a = strength(reduced_radius_mm, 0.75 / modulus_GPa)
+    delta = max_overlap_mm(reduced_mass_mg, a, speed_mm_us)
+    return HertzImpact(contact_time_us(reduced_mass_mg, a, speed_mm_us),
+                       delta, peak_force_kN(reduced_mass_mg, a, speed_mm_us),
+                       contact_radius_mm(reduced_radius_mm, delta))
+
+
+def sphere_pair(material, r1_mm: float, r2_mm: float, speed_mm_us: float) -> HertzImpact:
+    """Two spheres of ``material`` (radii r1, r2) closing at ``speed_mm_us`` (E* = E/(2(1 − ν²)))."""
+    rho = material.density_mg_mm3
+    m1, m2 = (4.0 / 3.0 * math.pi * r**3 * rho for r in (r1_mm, r2_mm))
+    return hertz_impact(reduced_mass_mg=m1 * m2 / (m1 + m2), reduced_radius_mm=r1_mm * r2_mm / (r1_mm + r2_mm),
+                        modulus_GPa=0.5 * material.plane_modulus_GPa, speed_mm_us=speed_mm_us)
+
+
+def sphere_on_wall(material, radius_mm: float, speed_mm_us: float, *, wall: str) -> HertzImpact:
+    """A sphere hitting a "rigid" flat (E* = E/(1 − ν²)) or an "elastic" half-space of its own material."""
+    mass = 4.0 / 3.0 * math.pi * radius_mm**3 * material.density_mg_mm3
+    modulus = material.plane_modulus_GPa * (1.0 if wall == "rigid" else 0.5)
+    return hertz_impact(reduced_mass_mg=mass, reduced_radius_mm=radius_mm, modulus_GPa=modulus,
+                        speed_mm_us=speed_mm_us)

@@ -46,6 +46,32 @@ def test_msh_and_xdmf_read_back_with_the_counts_and_tags_of_gmsh(tmp_path, overr
     assert np.array_equal(cells.cells_dict[cell_type], msh.cells_dict[cell_type])
 
 
+def test_gmshio_conversion_gives_the_counts_and_groups_of_gmsh(tmp_path):
+    # The live gmsh model converts with DOLFINx 0.11's dolfinx.io.gmsh (fem.mesh): the cell and
+    # node counts and the count of every physical group must be gmsh's own.
+    from mpi4py import MPI
+
+    from fem.mesh import model_to_fem_mesh
+    from meshes.build import generate
+    from meshes.session import gmsh_session
+    from meshes.stats import measure
+
+    request = MeshRequest.of(load_scene(overrides=["chain.grains=2", *COARSE_2D]))
+    chain = request.chain
+    plan = plan_mesh(request)
+    with gmsh_session() as gmsh:
+        chain_mesh, _ = generate(gmsh, chain, plan)
+        stats = measure(gmsh.model, chain_mesh, plan, chain)
+        fem_mesh = model_to_fem_mesh(gmsh.model, MPI.COMM_WORLD, dim=2, contacts=(), wall_size_mm=(0.0, 0.0),
+                                     model_fraction=1.0)
+    mesh = fem_mesh.mesh
+    assert mesh.topology.index_map(2).size_global == stats.cells
+    assert mesh.geometry.index_map().size_global == stats.nodes
+    by_dim = {d: {t: stats.group_counts[n] for n, (dd, t) in chain_mesh.groups.items() if dd == d} for d in (1, 2)}
+    assert fem_mesh.owned_counts("cell") == by_dim[2]
+    assert fem_mesh.owned_counts("facet") == by_dim[1]
+
+
 def test_same_scene_gives_identical_files(tmp_path):
     for name in ("a", "b"):
         _write(tmp_path / name, "chain.grains=3", *COARSE_2D)

@@ -1,0 +1,187 @@
+"""Solve one :class:`fem.problem.FemProblem`: mesh, mass, K, contact, step, integrate, observe.
+
+    >>> from mpi4py import MPI
+    >>> result = run_problem(FemProblem(radii_mm=(5.0,), tail_wall="rigid", duration_us=25.0), comm=MPI.COMM_WORLD)
+    >>> result.contact_time_us(0)      # doctest: +SKIP  (≈ Hertz 16.8 µs, a few % shorter)
+
+Plain-Python orchestration of the modules of :mod:`fem`; the step loop runs in
+chunks up to each sample time (progress, fields, Ctrl-C keeps what is done).
+Every number in :class:`FemResult` is a full-sphere one (3-D half/quarter
+models are scaled by 1/model fraction) in the units its name says.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+
+from .contact_kernels import STAT_ENERGY, STAT_PENETRATION
+from .integrator import CentralDifference, SimulationStopped
+from .observables import body_sums, worst_jacobian_ratio
+from .problem import FemProblem
+from .result import FemResult, assemble_result
+
+log = logging.getLogger(__name__)
+
+#: Stop when a cell's Jacobian falls to this fraction of its initial value (inverted or nearly).
+MIN_JACOBIAN_RATIO = 0.05
+
+
+class FemModel:
+    """Everything one run sets up, in order: mesh, node layout, lumped mass, K (constraints applied),
+    dashpots, contact, stable step, initial velocity (head sphere +z), integrator. Used by
+    :func:`run_problem`, the benchmarks and the tests that look inside (stable step, parallel parts)."""
+
+    def __init__(self, problem: FemProblem, comm):
+        from dolfinx import fem
+
+        from .constraints import absorbing_dashpots, constrained_dofs, fixed_far_dofs
+        from .contact import PenaltyContact, hertz_overlaps_mm
+        from .elastic import ElasticForce, assemble_stiffness
+        from .layout import node_layout
+        from .mass import lumped_mass
+        from .mesh import fem_mesh
+        from .timestep import choose_step, stable_step
+
+        self.problem, self.comm = problem, comm
+        self.fem_mesh = fm = fem_mesh(problem, comm)
+        self.layout = layout = node_layout(fm, problem.spheres)
+        bs = layout.bs
+        self.mass = lumped_mass(layout.V, problem.material.density_mg_mm3, axisymmetric=fm.axisymmetric)
+        self.stiffness = assemble_stiffness(layout.V, problem.material, axisymmetric=fm.axisymmetric)
+        fixed = constrained_dofs(fm, layout)
+        dashpots = None
+        if problem.wall_far == "fixed":
+            fixed = np.union1d(fixed, fixed_far_dofs(fm, layout))
+        elif problem.wall_far == "absorbing":
+            dashpots = absorbing_dashpots(fm, layout, problem.material)
+        self.fixed = fixed
+        self.stiffness.zero_dofs(fixed)
+        inv = np.repeat(1.0 / self.mass[: layout.n_owned], bs)
+        free = np.ones(layout.n_local * bs, dtype=bool)
+        free[fixed] = False
+        self.free = free
+        inv *= free[: layout.n_owned * bs]
+        self.internal = ElasticForce(self.stiffness, layout.V)
+        self.contact = PenaltyContact(fm, layout, problem)
+        if len(self.contact.contacts) == 0:
+            self.contact = None
+        self.step = stable_step(layout, problem.material, self.mass, self.contact, comm)
+        self.dt = choose_step(problem, self.step)
+        self.u_fn = fem.Function(layout.V, name="displacement_mm")
+        self.v_fn = fem.Function(layout.V, name="velocity_mm_us")
+        v0 = np.zeros(layout.n_owned * bs)
+        head = np.flatnonzero(layout.body[: layout.n_owned] == 0)
+        v0[bs * head + bs - 1] = problem.velocity_mm_us
+        limits = None
+        if self.contact is not None:
+            sites = [fm.contacts[c.site] for c in self.contact.contacts]
+            limits = problem.max_penetration_fraction * np.array(hertz_overlaps_mm(problem, sites))
+            self.hertz_overlap_mm = np.array(hertz_overlaps_mm(problem, sites))
+        self.integrator = CentralDifference(u_vector=self.u_fn.x, v0=v0, mass_inv=inv, internal=self.internal,
+                                            contact=self.contact, dashpots=dashpots, dt_us=self.dt, bs=bs,
+                                            penetration_limit_mm=limits, open_hold_us=problem.force_window_us)
+        self.n_bodies = problem.spheres + 2
+        imap = fm.mesh.topology.index_map(fm.dim)
+        self.n_cells_owned = imap.size_local
+        self.elements = imap.size_global
+        self.nodes = layout.V.dofmap.index_map.size_global
+        self.dofs = self.nodes * bs
+
+
+class _Recorder:
+    """Samples of the observables (lists of rows), collective."""
+
+    def __init__(self, model: FemModel):
+        self.model = model
+        self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "absorbed")}
+
+    def sample(self) -> None:
+        m = self.model
+        it, layout = m.integrator, m.layout
+        from mpi4py import MPI
+
+        strain = m.internal.energy(it.u)
+        local = body_sums(m.mass, it.v, layout.body, strain, m.n_bodies, layout.bs)
+        bodies = m.comm.allreduce(local, op=MPI.SUM)
+        if not np.all(np.isfinite(bodies)):
+            bad = np.flatnonzero(~np.all(np.isfinite(bodies), axis=1))
+            raise SimulationStopped("NaN", t_us=it.t_us, sphere=int(bad[0]) if bad[0] < m.problem.spheres else None,
+                                    detail="non-finite velocity or strain energy")
+        ratio, cell = worst_jacobian_ratio(layout.coords, it.u, layout.cell_nodes, m.n_cells_owned)
+        body = int(layout.body[layout.cell_nodes[cell, 0]]) if cell >= 0 else -1
+        worst = m.comm.allreduce((ratio, m.comm.rank, body), op=MPI.MIN)
+        if worst[0] < MIN_JACOBIAN_RATIO:
+            sphere = worst[2] if 0 <= worst[2] < m.problem.spheres else None
+            raise SimulationStopped("inverted element", t_us=it.t_us, sphere=sphere,
+                                    detail=f"det J fell to {worst[0]:.3g} of its initial value")
+        c = m.contact
+        self.rows["t_us"].append(it.t_us)
+        self.rows["bodies"].append(bodies)
+        self.rows["force"].append(it.contact_force.copy())
+        self.rows["impulse"].append(it.impulse.copy())
+        self.rows["energy"].append(c.stats[:, STAT_ENERGY].sum() if c is not None else 0.0)
+        self.rows["penetration"].append(c.stats[:, STAT_PENETRATION].copy() if c is not None else np.zeros(0))
+        self.rows["absorbed"].append(m.comm.allreduce(it.absorbed_J, op=MPI.SUM))
+
+
+def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
+    """Run ``problem`` on ``comm`` (collective); ``progress(t_us, duration_us)`` is called between chunks.
+
+    Ctrl-C returns what was done (``interrupted=True``). A run that goes wrong
+    (penetration beyond the limit, inverted element, NaN) raises
+    :class:`fem.integrator.SimulationStopped` with ``.partial`` holding the
+    FemResult up to then.
+    """
+    from .output import FieldWriter
+
+    start = time.perf_counter()
+    model = FemModel(problem, comm)
+    log.info("fem: %d cells, %d dofs, dt = %.4g µs (stable %.4g)", model.elements, model.dofs, model.dt,
+             model.step.stable_us)
+    it = model.integrator
+    recorder = _Recorder(model)
+    every = max(1, int(round(problem.sample_interval_us / model.dt)))
+    total_steps = int(math.ceil(problem.duration_us / model.dt - 1e-9))
+    field_every = None
+    writer = None
+    if problem.field_interval_us is not None:
+        field_every = max(1, int(round(problem.field_interval_us / model.dt)))
+        writer = FieldWriter(comm, problem.field_dir, [model.u_fn, model.v_fn])
+    interrupted = False
+    try:
+        recorder.sample()
+        _write_fields(model, writer, 0.0)
+        while it.steps < total_steps:
+            n = min(every - it.steps % every, total_steps - it.steps)
+            if field_every is not None:
+                n = min(n, field_every - it.steps % field_every)
+            it.advance(n)
+            if it.steps % every == 0 or it.steps == total_steps:
+                recorder.sample()
+            if field_every is not None and it.steps % field_every == 0:
+                _write_fields(model, writer, it.t_us)
+            if progress is not None:
+                progress(it.t_us, problem.duration_us)
+    except KeyboardInterrupt:
+        interrupted = True
+    except SimulationStopped as stop:
+        stop.partial = assemble_result(model, recorder.rows, time.perf_counter() - start, True)
+        stop.partial.warnings.append(str(stop))
+        raise
+    finally:
+        if writer is not None:
+            writer.close()
+    return assemble_result(model, recorder.rows, time.perf_counter() - start, interrupted)
+
+
+def _write_fields(model, writer, t_us):
+    if writer is None:
+        return
+    bs = model.layout.bs
+    n = model.layout.n_owned * bs
+    model.v_fn.x.array[:n] = model.integrator.v
+    model.v_fn.x.scatter_forward()
+    writer.write(t_us)
