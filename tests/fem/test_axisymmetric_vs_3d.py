@@ -34,4 +34,4 @@ def test_quarter_model_reports_full_sphere_numbers(runs):
     # masses, energies, forces are divided by the model fraction 1/4: the same KE_in and peak force
     assert quarter.KE_in_J == pytest.approx(axisymmetric.KE_in_J, rel=0.01)  # both meshes' volume errors < 1 %
     assert quarter.peak_force_kN(0) == pytest.approx(axisymmetric.peak_force_kN(0), rel=0.03)  # measured +0.3 %
-    assert quarter.momentum_error < 1e-9 and quarter.energy_error < 1e-3  # measured 6e-13, 3e-7
+    assert quarter.momentum_error < 1e-9 and quarter.energy_error < 1e-3  # measured 6e-13, 2e-6

@@ -53,8 +53,8 @@ def test_with_walls_head_velocity_matches_the_discrete_solver_calibrated_on_the_
 
 @pytest.mark.parametrize("walls", ["none", "rigid", "elastic"])
 def test_energy_balance_closes(walls):
-    # kinetic + strain + penalty energy (nothing absorbed: fixed far faces); measured 9e-7 (free),
-    # 5e-6 (rigid), 6e-6 (elastic blocks)
+    # kinetic + strain + penalty energy (nothing absorbed: fixed far faces); measured 5e-6 (free),
+    # 1.2e-5 (rigid), 2.4e-5 (elastic blocks)
     assert chain(walls).energy_error < 0.01
 
 
