@@ -24,7 +24,7 @@ def test_two_ranks_give_the_serial_head_velocity(case, tmp_path):
     parallel = run_mpi("run", tmp_path / "run.json", **fields)
     assert parallel["ranks"] == 2 and parallel["steps"] == serial.steps
     v = np.array(parallel["head_v_m_s"])
-    # only the summation order differs (K·u rows, reductions): measured 4e-12 (axisymmetric)
+    # only the summation order differs (K·u rows, reductions): measured 4e-12 v0 (axisymmetric), 3e-15 v0 (quarter)
     assert np.max(np.abs(v - serial.head_v_m_s)) <= 1e-8 * fields.get("velocity_m_s", 10.0)
 
 
