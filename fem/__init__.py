@@ -2,7 +2,7 @@
 
 Replaces the seed's ALEGRA hydrocode runs (chapter 4). One module per concept:
 
-    problem      FemProblem, Material: what to simulate (plain, typed, frozen values)
+    problem      FemProblem: what to simulate (plain, typed, frozen values; the model layer's Material)
     mesh         gmsh model (rank 0) -> dolfinx mesh with its physical groups (FemMesh)
     layout       per-node arrays: owned/ghost split, partition-independent ids, bodies
     mass         lumped (row-sum) mass, 2πr-weighted in axisymmetry

@@ -21,7 +21,9 @@ import numpy as np
 
 from taperchain.model.hertz import sphere_on_wall, sphere_pair
 from .integrator import SimulationStopped
-from .problem import TI6AL4V, FemProblem
+from taperchain.model.materials.ti6al4v import TI6AL4V
+
+from .problem import FemProblem
 
 CHAIN = FemProblem(radii_mm=tuple(5.0 * 0.93**i for i in range(5)), material=TI6AL4V, duration_us=150.0,
                    sample_interval_us=0.1, h_contact_mm=0.1)

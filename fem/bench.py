@@ -24,7 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .problem import TI6AL4V, FemProblem
+from taperchain.model.materials.ti6al4v import TI6AL4V
+
+from .problem import FemProblem
 
 #: The Fig. 4.4 chain (N = 5, q = 0.07, Ti6Al4V, 10 m/s, free ends).
 FIG44 = FemProblem(radii_mm=tuple(5.0 * 0.93**i for i in range(5)), material=TI6AL4V, duration_us=200.0,

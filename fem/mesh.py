@@ -116,16 +116,13 @@ def mesh_request(problem):
     """The :class:`meshes.sizing.MeshRequest` of a problem: its chain, material, walls, speed and sizes."""
     from meshes.sizing import MeshRequest
     from taperchain.model.chain import Chain
-    from taperchain.model.materials import Material
     from taperchain.model.scene import MeshKeys
 
-    m = problem.material
-    material = Material(m.name, m.density_mg_mm3, m.youngs_GPa, m.poisson)
     settings = MeshKeys(dim=problem.dim, h_contact_mm=problem.h_contact_mm, h_bulk_mm=problem.h_bulk_mm,
                         symmetry=problem.symmetry if problem.dim == 3 else "full",
                         wall_size_mm=problem.wall_size_mm, patch_factor=problem.patch_factor,
                         grading=problem.grading, max_elements=problem.max_elements)
-    chain = Chain(problem.radii_mm, material, problem.head_wall, problem.tail_wall)
+    chain = Chain(problem.radii_mm, problem.material, problem.head_wall, problem.tail_wall)
     return MeshRequest(settings, chain, problem.velocity_mm_us, problem.radii_key, problem.source)
 
 

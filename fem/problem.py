@@ -16,6 +16,9 @@ import math
 from dataclasses import dataclass, fields
 from typing import Literal
 
+from taperchain.model.materials import Material
+from taperchain.model.materials.ti6al4v import TI6AL4V
+
 WallKind = Literal["elastic", "rigid", "none"]
 WALL_KINDS = ("elastic", "rigid", "none")
 SYMMETRIES = ("full", "half", "quarter")
@@ -25,65 +28,12 @@ MODEL_FRACTION = {"full": 1.0, "half": 0.5, "quarter": 0.25}
 
 
 @dataclass(frozen=True)
-class Material:
-    """Isotropic linear-elastic material.
-
-    density_mg_mm3 : ρ (mg/mm³); youngs_GPa : E (kN/mm²); poisson : ν.
-    """
-
-    density_mg_mm3: float
-    youngs_GPa: float
-    poisson: float
-    name: str = "custom"
-
-    def __post_init__(self):
-        if not (self.density_mg_mm3 > 0 and self.youngs_GPa > 0 and -1.0 < self.poisson < 0.5):
-            raise ValueError(f"material needs ρ > 0, E > 0, −1 < ν < 0.5 (got {self.density_mg_mm3}, "
-                             f"{self.youngs_GPa}, {self.poisson})")
-
-    @property
-    def shear_GPa(self) -> float:
-        """μ = E / (2(1 + ν))."""
-        return self.youngs_GPa / (2.0 * (1.0 + self.poisson))
-
-    @property
-    def lame_GPa(self) -> float:
-        """λ = E ν / ((1 + ν)(1 − 2ν))."""
-        nu = self.poisson
-        return self.youngs_GPa * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
-
-    @property
-    def dilatational_speed_mm_us(self) -> float:
-        """c_d = √((λ + 2μ)/ρ)."""
-        return math.sqrt((self.lame_GPa + 2.0 * self.shear_GPa) / self.density_mg_mm3)
-
-    @property
-    def shear_speed_mm_us(self) -> float:
-        """c_s = √(μ/ρ)."""
-        return math.sqrt(self.shear_GPa / self.density_mg_mm3)
-
-    @property
-    def plane_modulus_GPa(self) -> float:
-        """E/(1 − ν²): the Hertz E* of this material on a rigid flat."""
-        return self.youngs_GPa / (1.0 - self.poisson**2)
-
-    @classmethod
-    def from_seed(cls, *, density_mg_mm3: float, compliance_mm2_kN: float, poisson: float, name: str = "custom"):
-        """From the seed's ρ and D = 3/2 (1 − ν²)/E (seed Table 1.1, eq. 1.5): E = 1.5 (1 − ν²)/D."""
-        return cls(density_mg_mm3, 1.5 * (1.0 - poisson**2) / compliance_mm2_kN, poisson, name)
-
-
-#: Ti6Al4V as the seed gives it (ρ = 4.42 mg/mm³, D = 0.01206 mm²/kN) with ν = 0.342: E ≈ 109.8 GPa.
-TI6AL4V = Material.from_seed(density_mg_mm3=4.42, compliance_mm2_kN=0.01206, poisson=0.342, name="Ti6Al4V")
-
-
-@dataclass(frozen=True)
 class FemProblem:
     """One FEM run. Every field is a plain value; ``None`` means "automatic" where stated.
 
     Geometry and material
         radii_mm : sphere radii, head first.
-        material : :class:`Material` of the spheres (and of elastic walls).
+        material : :class:`taperchain.model.materials.Material` of the spheres (and of elastic walls).
         head_wall, tail_wall : "elastic" | "rigid" | "none".
         velocity_m_s : initial speed of the head sphere towards the tail (+z), m/s.
     Model
@@ -146,6 +96,9 @@ class FemProblem:
         radii = tuple(float(r) for r in self.radii_mm)
         object.__setattr__(self, "radii_mm", radii)
         _check(len(radii) >= 1 and all(r > 0 and math.isfinite(r) for r in radii), "radii_mm", "needs ≥ 1 radius, all > 0", radii)
+        m = self.material
+        _check(m.density_mg_mm3 > 0 and m.youngs_GPa > 0 and -1.0 < m.poisson < 0.5, "material",
+               "ρ > 0, E > 0, −1 < ν < 0.5", (m.density_mg_mm3, m.youngs_GPa, m.poisson))
         for name in ("head_wall", "tail_wall"):
             _check(getattr(self, name) in WALL_KINDS, name, f"one of {WALL_KINDS}", getattr(self, name))
         _check(self.dim in (2, 3), "dim", "2 (axisymmetric) or 3", self.dim)

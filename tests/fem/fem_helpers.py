@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 import fem  # noqa: F401  (dolfinx_solver first)
-from fem.problem import TI6AL4V, FemProblem
+from fem.problem import FemProblem
+from taperchain.model.materials.ti6al4v import TI6AL4V
 
 ROOT = Path(__file__).resolve().parents[2]
 MPIEXEC = Path(sys.executable).parent / "mpiexec"
@@ -35,7 +36,7 @@ def discrete_head_velocity(walls: str, *, duration_us: float = 150.0, youngs_fac
     overrides = ["chain.grains=5", "chain.taper=0.07", f'walls.head="{walls}"', f'walls.tail="{walls}"',
                  f"run.duration_us={duration_us}"]
     if youngs_factor != 1.0:
-        overrides.append(f"material.E_GPa={TI6AL4V.youngs_GPa * youngs_factor!r}")
+        overrides.append(f"material.E_GPa={float(TI6AL4V.youngs_GPa * youngs_factor)!r}")
     head = solve(load_scene(overrides=overrides), series=("head_velocity",)).series["head_velocity"]
     return head.t_us, head.column("v_m_s")
 

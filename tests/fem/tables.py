@@ -21,7 +21,8 @@ from mpi4py import MPI
 
 from fem.accuracy import markdown
 from taperchain.model.hertz import sphere_on_wall, sphere_pair
-from fem.problem import TI6AL4V, FemProblem
+from fem.problem import FemProblem
+from taperchain.model.materials.ti6al4v import TI6AL4V
 from fem.run import FemModel, run_problem
 
 COMM = MPI.COMM_WORLD

@@ -10,7 +10,8 @@ from fem_helpers import FIG44_CI, FIG44_RADII, discrete_head_velocity, fig44_pro
 from mpi4py import MPI
 
 from taperchain.model.hertz import sphere_pair
-from fem.problem import TI6AL4V, FemProblem
+from fem.problem import FemProblem
+from taperchain.model.materials.ti6al4v import TI6AL4V
 from fem.run import run_problem
 
 V0 = 10.0

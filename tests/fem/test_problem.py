@@ -3,7 +3,9 @@ import dataclasses
 
 import pytest
 
-from fem.problem import TI6AL4V, FemProblem, Material
+from fem.problem import FemProblem
+from taperchain.model.materials import Material
+from taperchain.model.materials.ti6al4v import TI6AL4V
 
 
 def test_ti6al4v_is_the_seed_material():
@@ -28,8 +30,8 @@ def test_unknown_fields_fail_and_problems_are_frozen():
         problem.replace(h_contact=0.1)
     with pytest.raises(dataclasses.FrozenInstanceError):
         problem.dim = 3
-    with pytest.raises(ValueError):
-        Material(4.42, -1.0, 0.3)
+    with pytest.raises(ValueError, match="FemProblem.material"):
+        FemProblem(radii_mm=(5.0,), material=Material("bad", 4.42, -1.0, 0.3))
 
 
 def test_derived_values():

@@ -9,7 +9,8 @@ import pytest
 from mpi4py import MPI
 
 from taperchain.model.hertz import sphere_on_wall
-from fem.problem import TI6AL4V, FemProblem
+from fem.problem import FemProblem
+from taperchain.model.materials.ti6al4v import TI6AL4V
 from fem.run import run_problem
 
 HERTZ = sphere_on_wall(TI6AL4V, 5.0, 0.01, wall="elastic")

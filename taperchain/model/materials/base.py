@@ -106,6 +106,11 @@ class Material:
         return ((self.lame_GPa + 2.0 * self.shear_GPa) / self.density_mg_mm3) ** 0.5
 
     @property
+    def shear_speed_mm_us(self) -> float:
+        """c_s = √(μ/ρ), mm/µs."""
+        return (self.shear_GPa / self.density_mg_mm3) ** 0.5
+
+    @property
     def initial_yield_GPa(self) -> float | None:
         """σ_y0 of the linear model: ``yield_GPa``, else Johnson–Cook's A, else None."""
         if self.yield_GPa is not None:
