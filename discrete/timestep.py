@@ -26,17 +26,10 @@ import math
 
 import numpy as np
 
-from taperchain.model.chain import Chain
+from taperchain.model.chain import Chain, cascade_speeds  # noqa: F401  (cascade_speeds: used here, re-exported)
 from taperchain.model.hertz import contact_time_us
 
 from .preload import tangent_stiffness_kN_mm
-
-
-def cascade_speeds(masses_mg: np.ndarray, speed_mm_us: float) -> np.ndarray:
-    """Hard-sphere grain speeds along the chain, v_{i+1} = 2 m_i/(m_i + m_{i+1})·v_i."""
-    m = np.asarray(masses_mg, dtype=float)
-    gains = 2.0 * m[:-1] / (m[:-1] + m[1:])
-    return speed_mm_us * np.concatenate(([1.0], np.cumprod(gains)))
 
 
 def contact_times_us(chain: Chain, speed_mm_us: float, exponent: float, preload_kN: float = 0.0) -> np.ndarray:

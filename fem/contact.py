@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshes import tags
+from taperchain.model.chain import cascade_speeds
+from taperchain.model.hertz import sphere_on_wall, sphere_pair
 
 from . import contact_kernels as ck
 from .exchange import PatchExchange
@@ -157,6 +159,9 @@ class PenaltyContact:
                 facet_blocks.append(master.facets if master is not None else np.zeros((0, self.exchange.bs), np.int64))
                 # the node's spring: ε A (its own share, ×2 for a deformable opponent moving against it)
                 self.spring.append((slave.nodes, (1.0 if master is None else 2.0) * contact.penalty * slave.areas))
+                if master is not None:  # and what the master nodes receive from the slaves facing them
+                    self.spring.append(master_springs(self.exchange.coords, slave.nodes,
+                                                      weight * contact.penalty * slave.areas, master.facets))
         bs = self.exchange.bs
         self.kinds = np.array(kinds, dtype=np.int64)
         self.contact_of = np.array(contact_of, dtype=np.int64)
@@ -218,6 +223,54 @@ class PenaltyContact:
         return np.concatenate([s[0] for s in self.spring]), np.concatenate([s[1] for s in self.spring])
 
 
+def master_springs(x: np.ndarray, slave_nodes: np.ndarray, slave_springs: np.ndarray, facets: np.ndarray) -> tuple:
+    """(master nodes, spring bound kN/mm) of a node-to-segment pass, for the stable step.
+
+    A slave s with spring k_s = ε_pass A_s projecting at ξ_s on facet f pulls each node j of f
+    with k_s N_j(ξ_s) and couples it to s and to f's other nodes: the Gershgorin bound of node
+    j's row of M⁻¹K is 2 Σ_s k_s N_j(ξ_s) / m_j. The projections are those of the initial
+    geometry across the axis (r in 2-D, (x, y) in 3-D; the patches face each other at the
+    poles), each slave on the facet nearest it with its shape values clipped to [0, 1]. This
+    matters on the axis of an axisymmetric model, where a pole node's own tributary area and
+    mass (∝ r) are tiny but it is master to slaves of ordinary area.
+    """
+    from scipy.spatial import cKDTree
+
+    if len(facets) == 0 or len(slave_nodes) == 0:
+        return np.zeros(0, np.int64), np.zeros(0)
+    transverse = x[:, :1] if x.shape[1] == 2 else x[:, :2]
+    p = transverse[facets]                      # (facets, nodes per facet, dims)
+    tree = cKDTree(p.mean(axis=1))
+    q = transverse[slave_nodes]
+    _, near = tree.query(q, k=min(4, len(facets)))
+    near = near.reshape(len(q), -1)
+    best_shape = np.full((len(q), facets.shape[1]), -np.inf)
+    best_facet = np.zeros(len(q), np.int64)
+    for c in range(near.shape[1]):
+        f = near[:, c]
+        shape = _shape_values(p[f], q)
+        better = shape.min(axis=1) > best_shape.min(axis=1)
+        best_shape[better], best_facet[better] = shape[better], f[better]
+    shape = np.clip(best_shape, 0.0, 1.0)
+    shape /= shape.sum(axis=1, keepdims=True)
+    nodes = facets[best_facet].ravel()
+    return nodes.astype(np.int64), (2.0 * slave_springs[:, None] * shape).ravel()
+
+
+def _shape_values(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Linear shape values at points q (n, d) of the facets p (n, d + 1, d), projected across the axis."""
+    if p.shape[2] == 1:  # a segment in r
+        length = p[:, 1, 0] - p[:, 0, 0]
+        t = (q[:, 0] - p[:, 0, 0]) / np.where(np.abs(length) > 0, length, 1.0)
+        return np.stack([1.0 - t, t], axis=1)
+    a, b, c = p[:, 0], p[:, 1], p[:, 2]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+    det = np.where(np.abs(det) > 0, det, 1.0)
+    l1 = ((q[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (q[:, 1] - a[:, 1])) / det
+    l2 = ((b[:, 0] - a[:, 0]) * (q[:, 1] - a[:, 1]) - (q[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])) / det
+    return np.stack([1.0 - l1 - l2, l1, l2], axis=1)
+
+
 def MPI_IN_PLACE():
     from mpi4py import MPI
 
@@ -225,10 +278,10 @@ def MPI_IN_PLACE():
 
 
 def _hertz_overlap(problem, site) -> float:
-    """Hertz δ_max of a contact at the impact speed, mm."""
-    from taperchain.model.hertz import sphere_on_wall, sphere_pair
-
-    v = problem.velocity_mm_us
+    """Hertz δ_max of a contact at its hard-sphere closing speed (the approaching sphere's cascade
+    speed, :func:`taperchain.model.chain.cascade_speeds`, an upper bound; v0 at the head wall), mm."""
+    speeds = cascade_speeds(problem.masses_mg, problem.velocity_mm_us)
+    v = problem.velocity_mm_us if site.left < 0 else float(speeds[site.left])
     if site.kind == "pair":
         return sphere_pair(problem.material, problem.radii_mm[site.left], problem.radii_mm[site.right], v).delta_max_mm
     radius = problem.radii_mm[site.right if site.left < 0 else site.left]

@@ -103,6 +103,18 @@ class Chain:
         return float(hertz.strength(radius, self.wall_compliance(end)))
 
 
+def cascade_speeds(masses_mg, speed_mm_us: float) -> np.ndarray:
+    """Hard-sphere grain speeds along the chain, v_{i+1} = 2 m_i/(m_i + m_{i+1})·v_i (seed §2.2, the
+    hard-sphere approximation: each collision an elastic two-body one with the next grain at rest).
+
+    An upper bound of each grain's speed in a Hertz chain, so of each contact's closing speed
+    (contact i–i+1 closes at most at v_i): what time steps and contact-size estimates use. mm/µs.
+    """
+    m = np.asarray(masses_mg, dtype=float)
+    gains = 2.0 * m[:-1] / (m[:-1] + m[1:])
+    return speed_mm_us * np.concatenate(([1.0], np.cumprod(gains)))
+
+
 def simple_radii(grains: int, taper: float, head_radius_mm: float, *, small_end: bool = False) -> np.ndarray:
     """Simple tapered chain, seed §2.2: r_{i+1} = (1 − q)·r_i from the head.
 
