@@ -1,13 +1,16 @@
 """``taperchain accuracy``: error against cost for every solver knob.
 
-    taperchain accuracy [--part discrete|meshes] [--quick] [--out DIR]
+    taperchain accuracy [--part discrete|meshes|fem] [--quick] [--out DIR]
 
 Question: how accurate are E_K, F_out and the energy balance for a given time
 step or tolerance, and which integrator reaches a given accuracy cheapest?
 The discrete part (discrete/accuracy.py) runs velocity Verlet, yoshida4,
 DOP853 and RK45 over ladders of their knobs on four representative scenes,
 against a cross-checked tight reference, and checks the automatic time step.
-Parts are listed in :data:`PARTS`; the FEM and mesh parts are added there.
+The FEM part (fem/accuracy.py) varies h_contact, the penalty factor and
+dt_safety one at a time on the seed's Fig. 4.4 chain and measures the
+head-velocity RMS error and the first contact's duration error against a
+refined reference, with each run's wall time. Parts are listed in :data:`PARTS`.
 
 Writes (through a staged directory: all files or none) ``accuracy_discrete.csv``,
 ``orders_discrete.csv``, ``verdict_discrete.csv``, ``auto_timestep.csv``,
@@ -123,8 +126,67 @@ def meshes_part(stage: Path, *, quick: bool) -> str:
     return text
 
 
+def fem_part(stage: Path, *, quick: bool) -> str:
+    """FEM accuracy against wall time (fem/accuracy.py) on the Fig. 4.4 chain, free ends, serial.
+
+    Full: h_contact 0.2/0.1/0.05 mm, penalty factor 2/5/10, dt_safety 0.5/0.9 over 150 µs against
+    h_contact 0.025 mm. ``quick``: 40 µs, h_contact 0.2/0.1 against 0.05, penalty 2/5, dt_safety 0.5/0.9.
+    Writes accuracy_fem.csv, accuracy_fem.png (error against wall time per knob), accuracy_fem.txt.
+    """
+    import fem  # noqa: F401  (dolfinx_solver before dolfinx)
+    from fem.accuracy import CHAIN, accuracy_study
+
+    if quick:
+        base = CHAIN.replace(duration_us=40.0)
+        rows = accuracy_study(base, h_contact_mm=(0.2, 0.1), penalty_factors=(2.0, 5.0), dt_safeties=(0.5, 0.9))
+    else:
+        rows = accuracy_study(CHAIN)
+    columns = ["setting", "value", "rms_head_v_over_v0", "contact_time_error", "wall_s", "kernel_s", "cells", "dt_us"]
+    _write_rows(stage / "accuracy_fem.csv", rows, columns)
+    _plot_fem(rows, stage / "accuracy_fem.png")
+    lines = ["# FEM: accuracy against wall time" + (" (quick)" if quick else ""), "",
+             "Seed Fig. 4.4 chain (N = 5, q = 0.07, Ti6Al4V, 10 m/s, free ends); one knob varied at a time "
+             "around h_contact 0.1 mm, penalty factor 5, dt_safety 0.9; errors against the reference row.", "",
+             "| knob | value | head-velocity RMS / v0 | first contact time error | wall s | cells | dt µs |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['setting']} | {r['value']:g} | {_fmt(r['rms_head_v_over_v0'])} | "
+                     f"{_fmt(r['contact_time_error'], '+.2e')} | {r['wall_s']:.2f} | {r['cells']} | {r['dt_us']:.3g} |")
+    text = "\n".join(lines) + "\n"
+    atomic_write_text(stage / "accuracy_fem.txt", text)
+    return text
+
+
+def _plot_fem(rows: list, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for setting in dict.fromkeys(r["setting"] for r in rows if r["setting"] != "reference"):
+        chosen = [r for r in rows if r["setting"] == setting]
+        for ax, metric in zip(axes, ("rms_head_v_over_v0", "contact_time_error")):
+            pts = [(r["wall_s"], abs(r[metric])) for r in chosen if r[metric] is not None and r[metric] != 0.0]
+            if pts:
+                ax.loglog(*zip(*pts), "o-", label=setting)
+                for r in chosen:
+                    if r[metric]:
+                        ax.annotate(f"{r['value']:g}", (r["wall_s"], abs(r[metric])), fontsize=7)
+    axes[0].set_ylabel("head-velocity RMS error / v0")
+    axes[1].set_ylabel("|first contact time error|")
+    for ax in axes:
+        ax.set_xlabel("wall time (s)")
+        ax.legend()
+        ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle("FEM accuracy against wall time, Fig. 4.4 chain")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 #: name → function(stage, quick=...) -> report text.
-PARTS = {"discrete": discrete_part, "meshes": meshes_part}
+PARTS = {"discrete": discrete_part, "meshes": meshes_part, "fem": fem_part}
 
 
 def add_arguments(parser) -> None:

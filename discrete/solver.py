@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from taperchain.model.peaks import PEAK_THRESHOLD
-from taperchain.model.run import Cost, Observables, Run, Series
+from taperchain.model.run import Cost, Observables, Run, Series, force_columns
 from taperchain.model.scene import Scene
 from taperchain.model.units import M_S_PER_MM_US
 
@@ -380,12 +380,6 @@ def first_peak_warnings(e_k, grains: int) -> list[str]:
         return [f"E_K = {e_k:.3g} is within {CLEAR_PEAK_FACTOR:g}× of the peak-detection threshold "
                 f"{PEAK_THRESHOLD:g}: the pulse reaches the tail as noise, with no clear first peak"]
     return []
-
-
-def force_columns(grains: int) -> tuple[str, ...]:
-    """Contact-force column names in chain order: head wall, pairs, tail wall."""
-    return (("F_headwall_1_kN",) + tuple(f"F_{i + 1}_{i + 2}_kN" for i in range(grains - 1))
-            + (f"F_{grains}_tailwall_kN",))
 
 
 def recorded_series(wanted, spec, chain, interval, rows, rec_u, rec_v, rec_f, rec_pe, *, static_energy_J=0.0,

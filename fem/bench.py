@@ -153,9 +153,36 @@ def parallel_speedup(problem: FemProblem = QUARTER, *, ranks: int = 2, workdir: 
             "same_answer": abs(times[1]["head_v_end"] - times[ranks]["head_v_end"]) <= 1e-8 * 10.0}
 
 
-def run_bench() -> dict:
-    """Everything above in one run."""
+def run_bench(*, quick: bool = False) -> dict:
+    """Everything above in one run (``quick``: fewer repeats, a 20 µs chain, a smaller quarter model)."""
+    if quick:
+        return {"kernels": kernel_ratios(repeats=3, inner=10),
+                "chain_20us": chain_wall_time(FIG44_TIMING.replace(duration_us=20.0)),
+                "quarter_2_ranks": parallel_speedup(QUARTER.replace(h_contact_mm=0.1, h_bulk_mm=0.6, duration_us=2.0))}
     return {"kernels": kernel_ratios(), "chain_200us": chain_wall_time(), "quarter_2_ranks": parallel_speedup()}
+
+
+def format_report(result: dict) -> str:
+    """The benchmark as text: per element-step costs, the ratios and the targets (docs/fem.md)."""
+    k = result["kernels"]
+    lines = ["# FEM speed (ratios measured in one run; absolute times depend on the machine's load)", "",
+             f"kernels on the Fig. 4.4 chain mesh: {k['cells']} cells, {k['dofs']} dofs, "
+             f"{k['patch_nodes']} contact-patch nodes", "",
+             "| per element-step | ns |", "|---|---|"]
+    lines += [f"| {name} | {ns:.3g} |" for name, ns in k["ns_per_element_step"].items()]
+    lines += ["", f"- assemble_vector / (internal force + contact) = {k['assemble_vector_over_ours']:.2f} "
+                  "(target ≥ 5)",
+              f"- PETSc K·u / (internal force + contact) = {k['petsc_mult_over_ours']:.2f} (target ≥ 1: no slower)",
+              f"- contact share of a whole step = {k['contact_share_of_step']:.2f}"]
+    name = "chain_200us" if "chain_200us" in result else "chain_20us"
+    c = result[name]
+    lines.append(f"- Fig. 4.4 chain ({name[6:]}, h_contact 0.1 mm): {c['wall_s']:.1f} s wall, {c['kernel_s']:.1f} s "
+                 f"in the step loop, {c['steps']} steps × {c['cells']} cells "
+                 + (f"(target ≤ 120 s: {c['wall_over_target']:.2f} of it)" if name == "chain_200us" else "(quick)"))
+    q = result["quarter_2_ranks"]
+    lines.append(f"- 3-D quarter model, {q['cells']} cells: 2 ranks {q['speedup']:.2f}× the speed of 1 rank "
+                 f"(target ≥ 1.7); same answer: {q['same_answer']}")
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

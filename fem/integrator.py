@@ -197,5 +197,12 @@ class CentralDifference:
         c = self.contact.contacts[k]
         sphere = c.right if c.left < 0 else c.left
         raise SimulationStopped("penetration", t_us=self.t_us, sphere=sphere,
-                                detail=f"contact {c.left}–{c.right} penetrates {stats[k, STAT_PENETRATION]:.3g} mm "
-                                       f"> limit {self.limit[k]:.3g} mm (raise penalty_factor or refine)")
+                                detail=f"contact {_name(c.left, c.right, self.contact.spheres)} penetrates "
+                                       f"{stats[k, STAT_PENETRATION]:.3g} mm > limit {self.limit[k]:.3g} mm")
+
+
+def _name(left: int, right: int, spheres: int) -> str:
+    """A contact's name with spheres numbered from 1 (as every message and column numbers them)."""
+    a = "head wall" if left < 0 else f"sphere {left + 1}"
+    b = "tail wall" if right >= spheres else f"sphere {right + 1}"
+    return f"{a}–{b}"

@@ -58,6 +58,8 @@ class FemProblem:
         duration_us : simulated time.
         sample_interval_us : interval of the time series.
         force_window_us : width of the moving window that de-noises contact forces.
+        stop_after_peaks : end the run once the first-peak observables are known (E_K, and F_out with a
+            tail wall), checked every PEAK_CHECK_US of samples; duration_us is then the cap.
         field_interval_us : interval of the VTX/XDMF fields (None: no fields).
         field_dir : directory for the field files (needed when field_interval_us is set).
     Provenance
@@ -87,6 +89,7 @@ class FemProblem:
     duration_us: float = 100.0
     sample_interval_us: float = 0.05
     force_window_us: float = 0.5
+    stop_after_peaks: bool = False
     field_interval_us: float | None = None
     field_dir: str | None = None
     radii_key: str = "chain.radii_mm"
@@ -166,6 +169,14 @@ class FemProblem:
         return FemProblem(**values)
 
 
+class ProblemError(ValueError):
+    """A FemProblem field out of range (or a step above the stable one): ``field`` names it."""
+
+    def __init__(self, field: str, message: str):
+        self.field = field
+        super().__init__(f"FemProblem.{field}: {message}")
+
+
 def _check(ok: bool, name: str, need: str, got) -> None:
     if not ok:
-        raise ValueError(f"FemProblem.{name}: must be {need} (got {got!r})")
+        raise ProblemError(name, f"must be {need} (got {got!r})")

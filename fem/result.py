@@ -26,7 +26,9 @@ class FemResult:
     kinetic_J, strain_J, contact_J, absorbed_J, total_J, momentum_mg_mm_us (n,).
     contacts : (n_contacts,) (left, right, kind) of the resolved contacts.
     Scalars: E_K, t_peak_us (first peak of the tail's translational KE / KE_in),
-    F_out_kN, t_F_out_us (first peak of the smoothed tail-wall force), KE_in_J (the head sphere's
+    F_out_kN, t_F_out_us (first peak of the smoothed tail-wall force), F_tail_net_kN, t_F_tail_net_us
+    (the seed's F_out: first peak of the net force dP/dt on the tail sphere towards the tail, the
+    momentum rate over force_window_us, before its KE peak), KE_in_J (the head sphere's
     initial kinetic energy with the mesh's masses), first_contact_us ((closed, opened) per contact),
     energy_error, momentum_error (free ends only), steps, dt_us, stable_dt_us,
     elements, dofs, kernel_s (time in the step loop), wall_s (whole run).
@@ -40,6 +42,8 @@ class FemResult:
     t_peak_us: float | None = None
     F_out_kN: float | None = None
     t_F_out_us: float | None = None
+    F_tail_net_kN: float | None = None
+    t_F_tail_net_us: float | None = None
     KE_in_J: float = 0.0
     energy_error: float | None = None
     momentum_error: float | None = None
@@ -104,6 +108,45 @@ def contact_duration(t_us: np.ndarray, force: np.ndarray, *, fraction: float = 1
     return float(cross(end - 1, end) - t0)
 
 
+def peaks_known(model, rows: dict) -> bool:
+    """Whether the recorded ``rows`` already fix the first-peak observables :func:`assemble_result`
+    finds: the tail sphere's translational-KE peak and, with a tail wall, the smoothed tail-wall
+    force's peak, each followed by its fall (:func:`fem.observables.first_peak`), using only samples
+    at least one force window before the last one (their smoothed force no longer changes)."""
+    p = model.problem
+    t = np.array(rows["t_us"])
+    if p.spheres == 1 or len(t) < 3:
+        return p.spheres == 1 and p.tail_wall == "none"
+    settled = t <= t[-1] - p.force_window_us
+    bodies = np.array(rows["bodies"]).reshape(len(t), model.n_bodies, 4)[settled]
+    tail = p.spheres - 1
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ke = np.where(bodies[:, tail, 0] > 0, 0.5 * bodies[:, tail, 1] ** 2 / bodies[:, tail, 0], 0.0)
+    ke_in = float(np.array(rows["bodies"][0]).reshape(model.n_bodies, 4)[0, 2])
+    _, value, plateau = first_peak(t[settled], ke, threshold=PEAK_THRESHOLD * ke_in)
+    if value is None:
+        return False
+    if plateau:  # a free tail sphere that has left its neighbour keeps its kinetic energy: that is E_K
+        return p.tail_wall == "none" and _tail_has_left(model, t[-1])
+    if p.tail_wall == "none" or model.contact is None:
+        return True
+    k = [(c.left, c.right) for c in model.contact.contacts].index((tail, p.spheres))
+    impulse = np.array([row[k] for row in rows["impulse"]])
+    force = smoothed_rate(t, impulse[:, None], p.force_window_us)[settled, 0]
+    _, f_peak, plateau = first_peak(t[settled], force, threshold=PEAK_THRESHOLD * max(force.max(), 1e-300))
+    return f_peak is not None and not plateau
+
+
+def _tail_has_left(model, t_us: float) -> bool:
+    """Whether the contact before a free tail sphere has opened, one force window before ``t_us``."""
+    n = model.problem.spheres
+    contacts = [(c.left, c.right) for c in model.contact.contacts] if model.contact is not None else []
+    if (n - 2, n - 1) not in contacts:
+        return False
+    off = model.integrator.first_off_us[contacts.index((n - 2, n - 1))]
+    return bool(np.isfinite(off) and t_us - off > model.problem.force_window_us)
+
+
 def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemResult:
     """The FemResult of a :class:`fem.run.FemModel` run from its recorded ``rows`` (lists per quantity)."""
     p = model.problem
@@ -129,6 +172,7 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
         "sphere_ke_trans_J": ke_trans[:, :n],
         "sphere_strain_J": strain[:, :n],
         "sphere_vibration_J": ke[:, :n] - ke_trans[:, :n] + strain[:, :n],
+        "sphere_momentum_mg_mm_us": momentum[:, :n],
         "wall_ke_J": ke[:, n:],
         "wall_strain_J": strain[:, n:],
         "contact_force_kN": force,
@@ -169,6 +213,13 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
                                        "run (a free tail sphere flying off: E_K is its plateau)")
         else:
             result.warnings.append("no first peak of the tail sphere's kinetic energy in the simulated time")
+    if n > 1 and result.t_peak_us is not None:
+        before = t <= result.t_peak_us
+        net = smoothed_rate(t, momentum[:, n - 1:n], p.force_window_us)[before, 0]
+        scale = max(float(np.max(np.abs(net))) if net.size else 0.0, 1e-300)
+        t_net, f_net, plateau = first_peak(t[before], net, threshold=PEAK_THRESHOLD * scale)
+        if f_net is not None and not plateau:
+            result.F_tail_net_kN, result.t_F_tail_net_us = f_net, t_net
     if p.tail_wall != "none" and n_contacts:
         k = result.contact_index(n - 1, n)
         f_s = series["contact_force_smooth_kN"][:, k]

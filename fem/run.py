@@ -21,12 +21,14 @@ from .contact_kernels import STAT_ENERGY, STAT_PENETRATION
 from .integrator import CentralDifference, SimulationStopped
 from .observables import body_sums, worst_jacobian_ratio
 from .problem import FemProblem
-from .result import FemResult, assemble_result
+from .result import FemResult, assemble_result, peaks_known
 
 log = logging.getLogger(__name__)
 
 #: Stop when a cell's Jacobian falls to this fraction of its initial value (inverted or nearly).
 MIN_JACOBIAN_RATIO = 0.05
+#: With ``stop_after_peaks`` the recorded samples are searched for the first peaks this often (µs).
+PEAK_CHECK_US = 1.0
 
 
 class FemModel:
@@ -151,6 +153,7 @@ def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
         field_every = max(1, int(round(problem.field_interval_us / model.dt)))
         writer = FieldWriter(comm, problem.field_dir, [model.u_fn, model.v_fn])
     interrupted = False
+    check_every = max(1, int(round(PEAK_CHECK_US / (every * model.dt))))
     try:
         recorder.sample()
         _write_fields(model, writer, 0.0)
@@ -161,6 +164,10 @@ def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
             it.advance(n)
             if it.steps % every == 0 or it.steps == total_steps:
                 recorder.sample()
+                if (problem.stop_after_peaks and len(recorder.rows["t_us"]) % check_every == 0
+                        and comm.bcast(peaks_known(model, recorder.rows) if comm.rank == 0 else None, root=0)):
+                    _write_fields(model, writer, it.t_us)
+                    break
             if field_every is not None and it.steps % field_every == 0:
                 _write_fields(model, writer, it.t_us)
             if progress is not None:

@@ -1,19 +1,268 @@
-"""The FEM solver's entry in the solver registry (taperchain/solvers.py).
+"""The FEM solver's entry in the solver registry (taperchain/solvers.py): a scene in, a :class:`Run` out.
 
-The explicit dynamic-contact continuum model is being built on the
-``fem-core`` branch; until it lands here, ``solver.kind = "fem"`` is refused
-with that reason.
+    $ taperchain run scenes/fig4_4_fem.toml --json
+    $ .venv/bin/mpiexec -n 2 .venv/bin/taperchain run scenes/fig4_4_fem.toml --out out/fig44_fem
+
+``check(scene)`` refuses, before any mesh is built, what this solver cannot
+run: effects it does not have, series it does not record, a mesh that the
+planner refuses or that is too coarse to resolve the expected Hertz contact
+(:data:`MIN_ELEMENTS_ACROSS_CONTACT`). ``solve`` translates the scene into a
+:class:`fem.problem.FemProblem` (:func:`problem_of`, the only place that reads
+the scene), runs it on ``MPI.COMM_WORLD`` (serial, or every rank of an
+``mpiexec``) and turns the :class:`fem.result.FemResult` into the shared
+:class:`taperchain.model.run.Run`:
+
+- observables with the discrete solver's definitions (E_K, F_out, the seed's
+  F_out as F_tail_net, KE_in);
+- series ``head_velocity`` (always), ``velocities``, ``kinetic_energy``
+  (translational ½MV² as in the discrete model, and the total),
+  ``contact_forces`` (impulse rate over ``fem.force_window_us``, the
+  discrete column names), ``energy`` (the account and each sphere's
+  internal-vibration energy), ``fields`` (VTX + XDMF of displacement and
+  velocity every ``outputs.field_interval_us``, written by all ranks into a
+  folder that ``Run.write`` moves into ``--out/fields``);
+- cost: steps, dt, kernel and wall time, elements, dofs.
+
+``run.duration_us = "auto"`` runs until the first-peak observables are known
+(checked every :data:`fem.run.PEAK_CHECK_US` µs of samples), capped at
+:data:`AUTO_DURATION_CONTACTS` × the sum of the chain's Hertz contact times.
+A run that goes wrong (penetration, an inverted element, NaN) raises
+:class:`~taperchain.errors.InstabilityError` with the partial Run, which
+``taperchain run --out`` still writes.
+
+Units: mm, µs, mg, kN, J inside; the outputs say theirs in their names.
 """
 from __future__ import annotations
 
-from taperchain.errors import SceneError
+import math
+import shutil
+import tempfile
+
+import numpy as np
+
+from taperchain.errors import InstabilityError, SceneError
+from taperchain.model import hertz
+from taperchain.model.run import Cost, Observables, Run, Series, force_column
+from taperchain.model.scene import SERIES_OF, Scene, chain_of, material_of
+
+from .mesh import mesh_request
+from .problem import FemProblem, ProblemError
 
 NAME = "fem"
+#: A contact needs at least this many elements across the expected Hertz contact *diameter* 2a
+#: (h ≤ 2a/5). The Fig. 4.4 CI mesh has 2a/h ≈ 8 at its first pair and is within 0.04 % RMS of the
+#: converged head velocity (docs/fem.md); at 2a/h < 5 the contact is a node or two and its force
+#: steps node by node.
+MIN_ELEMENTS_ACROSS_CONTACT = 5.0
+#: An auto duration gives up on the first peaks after this × the sum of the Hertz contact times at v0.
+AUTO_DURATION_CONTACTS = 4.0
+#: Auto sampling interval: the shortest Hertz contact time / this.
+AUTO_SAMPLES_PER_CONTACT = 200.0
+#: Auto field interval: the shortest Hertz contact time / this.
+AUTO_FIELDS_PER_CONTACT = 4.0
+#: Effects this build's FEM has: effect key → the values it accepts.
+IMPLEMENTED_EFFECTS = {"plasticity": ("none",), "rate": (False,), "heating": (False,), "eos": ("linear",),
+                       "finite_strain": (False, None)}
+#: FemProblem field → the scene key that sets it (for errors the FEM core raises).
+SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "degree": "fem.degree",
+             "penalty_factor": "fem.penalty_factor", "max_penetration_fraction": "fem.max_penetration",
+             "force_window_us": "fem.force_window_us", "wall_far": "fem.wall_far", "duration_us": "run.duration_us",
+             "sample_interval_us": "outputs.interval_us", "field_interval_us": "outputs.field_interval_us",
+             "h_contact_mm": "mesh.h_contact_mm", "h_bulk_mm": "mesh.h_bulk_mm", "symmetry": "mesh.symmetry",
+             "wall_size_mm": "mesh.wall_size_mm", "velocity_m_s": "impact.velocity_m_s"}
 
 
-def check(scene) -> None:
-    raise SceneError("solver.kind", 'the FEM solver is not part of this build yet; allowed here: "discrete"')
+def check(scene: Scene) -> None:
+    """Raise a SceneError if the FEM cannot run ``scene`` (no mesh is built, no DOLFINx is loaded)."""
+    for name, allowed in IMPLEMENTED_EFFECTS.items():
+        value = getattr(scene.effects, name)
+        if value not in allowed:
+            shown = ", ".join("auto" if a is None else str(a).lower() for a in allowed)
+            raise SceneError(f"effects.{name}", f"= {_toml(value)} is not in this build's FEM yet (allowed: {shown}); "
+                                                "the FEM here is small-strain linear elastic")
+    unknown = [s for s in scene.outputs.series if s not in SERIES_OF[NAME]]
+    if unknown:
+        raise SceneError("outputs.series", f'"{unknown[0]}" is not recorded by the fem solver; allowed: '
+                                           + ", ".join(SERIES_OF[NAME]))
+    check_contact_resolution(problem_of(scene))
 
 
-def solve(scene, *, series=(), progress=None):
+def check_contact_resolution(problem: FemProblem) -> None:
+    """Refuse a mesh with fewer than MIN_ELEMENTS_ACROSS_CONTACT elements across a contact's diameter 2a
+    (a: the expected Hertz contact radius, :mod:`meshes.sizing`); plans the mesh, builds nothing."""
+    from meshes.sizing import plan_mesh
+
+    plan = plan_mesh(mesh_request(problem))
+    for c in plan.contacts:
+        if c.kind == "none" or not c.refined:
+            continue
+        across = 2.0 * c.radius_mm / c.h_mm
+        if across < MIN_ELEMENTS_ACROSS_CONTACT:
+            name = _contact_name(c.left, c.right, problem.spheres)
+            need = 2.0 * c.radius_mm / MIN_ELEMENTS_ACROSS_CONTACT
+            raise SceneError("mesh.h_contact_mm", f"{c.h_mm:.4g} mm puts {across:.2g} elements across the "
+                             f"{2.0 * c.radius_mm:.3g} mm Hertz contact of {name} at "
+                             f"{problem.velocity_m_s:g} m/s; needs ≥ {MIN_ELEMENTS_ACROSS_CONTACT:g} "
+                             f"(h ≤ {need:.3g} mm; auto gives a/10)")
+
+
+def problem_of(scene: Scene, *, field_dir: str | None = None) -> FemProblem:
+    """The :class:`FemProblem` of a scene (auto values resolved; FEM-core range errors as SceneErrors)."""
+    chain = chain_of(scene)
+    material = material_of(scene)
+    v = scene.impact.velocity_m_s
+    t_c = contact_times_us(chain.radii_mm, material, v, scene.walls.head, scene.walls.tail)
+    auto_duration = scene.run.duration_us is None
+    duration = AUTO_DURATION_CONTACTS * float(np.sum(t_c)) if auto_duration else float(scene.run.duration_us)
+    interval = scene.outputs.interval_us or float(np.min(t_c)) / AUTO_SAMPLES_PER_CONTACT
+    field_interval = None
+    if "fields" in scene.outputs.series:
+        field_interval = scene.outputs.field_interval_us or float(np.min(t_c)) / AUTO_FIELDS_PER_CONTACT
+    m, f = scene.mesh, scene.fem
+    radii_key = {"custom": "chain.radii_mm", "decorated": "chain.interstitial"}.get(scene.chain.kind, "chain.taper")
+    try:
+        return FemProblem(
+            radii_mm=tuple(float(r) for r in chain.radii_mm), material=material, head_wall=scene.walls.head,
+            tail_wall=scene.walls.tail, velocity_m_s=v, dim=m.dim, symmetry=m.symmetry if m.dim == 3 else "full",
+            degree=f.degree, h_contact_mm=m.h_contact_mm, h_bulk_mm=m.h_bulk_mm, grading=m.grading,
+            patch_factor=m.patch_factor, wall_size_mm=m.wall_size_mm, wall_far=f.wall_far,
+            max_elements=m.max_elements, dt_safety=f.dt_safety, timestep_us=scene.run.timestep_us,
+            penalty_factor=f.penalty_factor, max_penetration_fraction=f.max_penetration,
+            duration_us=duration, sample_interval_us=interval, force_window_us=f.force_window_us,
+            stop_after_peaks=auto_duration, field_interval_us=field_interval,
+            field_dir=field_dir or ("fields" if field_interval else None), radii_key=radii_key, source=scene.source)
+    except ProblemError as exc:
+        raise _scene_error(exc) from None
+
+
+def contact_times_us(radii_mm, material, v_m_s: float, head_wall: str, tail_wall: str) -> np.ndarray:
+    """Hertz contact times (µs) of the chain's contacts at the impact speed: pairs, then the walls there are."""
+    v = v_m_s / 1000.0
+    radii = [float(r) for r in radii_mm]
+    times = [hertz.sphere_pair(material, a, b, v).t_c_us for a, b in zip(radii[:-1], radii[1:])]
+    for wall, r in ((head_wall, radii[0]), (tail_wall, radii[-1])):
+        if wall != "none":
+            times.append(hertz.sphere_on_wall(material, r, v, wall=wall).t_c_us)
+    return np.array(times or [hertz.sphere_on_wall(material, radii[0], v, wall="rigid").t_c_us])
+
+
+def solve(scene: Scene, *, series=(), progress=None) -> Run:
+    """Run the scene's FEM problem on every rank of MPI.COMM_WORLD (collective); rank 0's progress."""
+    import fem  # noqa: F401  (dolfinx_solver before dolfinx)
+    from mpi4py import MPI
+
+    from .integrator import SimulationStopped
+    from .run import run_problem
+
+    comm = MPI.COMM_WORLD
     check(scene)
+    series = tuple(series)
+    field_dir = None
+    if "fields" in series:
+        field_dir = comm.bcast(tempfile.mkdtemp(prefix="taperchain-fields-") if comm.rank == 0 else None, root=0)
+    problem = problem_of(scene, field_dir=field_dir)
+    if "fields" not in series:
+        problem = problem.replace(field_interval_us=None, field_dir=None)
+    try:
+        result = run_problem(problem, comm=comm, progress=progress if comm.rank == 0 else None)
+    except ProblemError as exc:
+        _remove(field_dir, comm)
+        raise _scene_error(exc) from None
+    except SimulationStopped as stop:
+        where = "the mesh" if stop.sphere is None else f"sphere {stop.sphere + 1}"
+        failure = InstabilityError(stop.reason + (f" ({stop.detail})" if stop.detail else ""), t_us=stop.t_us,
+                                   where=where, hint=_stop_hint(stop.reason))
+        run = run_of(scene, stop.partial, series, field_dir, comm)
+        run.details["stopped"] = {"t_us": stop.t_us, "where": where, "reason": stop.reason, "message": str(failure)}
+        failure.run = run
+        raise failure from None
+    return run_of(scene, result, series, field_dir, comm)
+
+
+def run_of(scene: Scene, result, series, field_dir, comm) -> Run:
+    """The shared :class:`Run` of a :class:`fem.result.FemResult` (series as ``series`` asks)."""
+    p = result.problem
+    observables = Observables(KE_in_J=result.KE_in_J, E_K=result.E_K, t_peak_us=result.t_peak_us,
+                              F_out_kN=result.F_out_kN, t_F_out_us=result.t_F_out_us,
+                              F_tail_net_kN=result.F_tail_net_kN, t_F_tail_net_us=result.t_F_tail_net_us,
+                              energy_error=result.energy_error,
+                              energy_final_J=float(result.series["total_J"][-1]) if len(result.t_us) else None)
+    cost = Cost(steps=result.steps, dt_us=result.dt_us, kernel_s=result.kernel_s, wall_s=result.wall_s,
+                elements=result.elements, dofs=result.dofs)
+    details = {"grains": p.spheres, "nodes": result.nodes, "stable_dt_us": result.stable_dt_us,
+               "ranks": comm.size, "mesh_dim": p.dim, "symmetry": p.symmetry,
+               "momentum_error": result.momentum_error, "max_penetration_fraction": result.max_penetration_fraction,
+               **internal_energy_final(result),
+               "first_contact_us": {_contact_name(left, right, p.spheres): [_finite(on), _finite(off)]
+                                    for (left, right, _), (on, off) in zip(result.contacts, result.first_contact_us)},
+               "ns_per_element_step": 1e9 * result.kernel_s / max(result.steps * max(result.elements, 1), 1) * comm.size}
+    recorded = series_of(result, series) if series else {}
+    attachments = (("fields", field_dir),) if field_dir is not None and comm.rank == 0 else ()
+    return Run(NAME, scene, chain_of(scene), observables, cost, recorded, details, result.interrupted,
+               tuple(result.warnings), attachments)
+
+
+def internal_energy_final(result) -> dict:
+    """At the last sample, summed over the spheres (J): the kinetic energy of their internal motion,
+    K − ½MV² (vibration, which a rigid grain cannot have), and their strain energy (the Hertzian
+    compression while in contact, vibration once out of contact)."""
+    s = result.series
+    if not len(result.t_us):
+        return {"internal_kinetic_final_J": None, "sphere_strain_final_J": None}
+    return {"internal_kinetic_final_J": float(np.sum(s["sphere_ke_J"][-1] - s["sphere_ke_trans_J"][-1])),
+            "sphere_strain_final_J": float(np.sum(s["sphere_strain_J"][-1]))}
+
+
+def series_of(result, wanted) -> dict:
+    """The recorded FemResult arrays as named :class:`Series` (head_velocity first), output units."""
+    s, t = result.series, result.t_us
+    n = result.problem.spheres
+    labels = [str(i + 1) for i in range(n)]
+    out = {"head_velocity": Series("head_velocity", t, ("v_m_s",), s["head_v_m_s"])}
+    if "velocities" in wanted:
+        out["velocities"] = Series("velocities", t, tuple(f"v_{i}_m_s" for i in labels), s["sphere_v_m_s"])
+    if "kinetic_energy" in wanted:
+        out["kinetic_energy"] = Series("kinetic_energy", t, tuple(f"ke_{i}_J" for i in labels)
+                                       + tuple(f"ke_total_{i}_J" for i in labels),
+                                       np.column_stack((s["sphere_ke_trans_J"], s["sphere_ke_J"])))
+    if "contact_forces" in wanted:
+        columns = tuple(force_column(left, right, n) for left, right, _ in result.contacts)
+        out["contact_forces"] = Series("contact_forces", t, columns, s["contact_force_smooth_kN"])
+    if "energy" in wanted:
+        out["energy"] = Series("energy", t, ("KE_J", "strain_J", "contact_J", "absorbed_J", "E_J")
+                               + tuple(f"vibration_{i}_J" for i in labels),
+                               np.column_stack((s["kinetic_J"], s["strain_J"], s["contact_J"], s["absorbed_J"],
+                                                s["total_J"], s["sphere_vibration_J"])))
+    return out
+
+
+def _contact_name(left: int, right: int, spheres: int) -> str:
+    a = "head wall" if left < 0 else f"sphere {left + 1}"
+    b = "tail wall" if right >= spheres else f"sphere {right + 1}"
+    return f"{a}–{b}"
+
+
+def _finite(x):
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def _scene_error(exc: ProblemError) -> SceneError:
+    key = SCENE_KEY.get(exc.field, f"FemProblem.{exc.field}")
+    return SceneError(key, str(exc).split(": ", 1)[1])
+
+
+def _stop_hint(reason: str) -> str:
+    if reason == "penetration":
+        return "raise fem.penalty_factor, refine mesh.h_contact_mm, or lower impact.velocity_m_s"
+    if reason == "inverted element":
+        return "the deformation is beyond small strain: refine the mesh or lower impact.velocity_m_s"
+    return "lower fem.dt_safety"
+
+
+def _remove(path, comm) -> None:
+    if path is not None and comm.rank == 0:
+        shutil.rmtree(path, ignore_errors=True)
+
+
+def _toml(value) -> str:
+    return "auto" if value is None else (str(value).lower() if isinstance(value, bool) else repr(value))

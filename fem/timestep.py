@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from .problem import ProblemError
+
 
 @dataclass(frozen=True)
 class StableStep:
@@ -109,9 +111,9 @@ def choose_step(problem, estimate: StableStep) -> float:
     if problem.timestep_us is None:
         return problem.dt_safety * estimate.stable_us
     if problem.timestep_us > estimate.stable_us:
-        raise ValueError(f"FemProblem.timestep_us: {problem.timestep_us:g} µs is above the stable step "
-                         f"{estimate.stable_us:.4g} µs of this mesh (elements {estimate.elements_us:.4g}, "
-                         f"contact {estimate.contact_us:.4g})")
+        raise ProblemError("timestep_us", f"{problem.timestep_us:g} µs is above the stable step "
+                           f"{estimate.stable_us:.4g} µs of this mesh (elements {estimate.elements_us:.4g}, "
+                           f"contact {estimate.contact_us:.4g})")
     return problem.timestep_us
 
 

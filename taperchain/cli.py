@@ -119,7 +119,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _fail(line: str, code: int) -> int:
-    print(" ".join(line.split()), file=sys.stderr)  # one line, whatever the message held
+    from .parallel import is_writer
+
+    if is_writer():  # under mpiexec every rank fails alike: one line, from rank 0
+        print(" ".join(line.split()), file=sys.stderr)  # one line, whatever the message held
     return code
 
 

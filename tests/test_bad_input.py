@@ -61,7 +61,7 @@ def test_bad_input_is_one_line_exit_2_nothing_written(case, tmp_path, monkeypatc
 
 
 SUBPROCESS = [["run", "{bad}/binary.toml"], ["sweep", "--grid", "chain.grains=20:3"], ["figures", "--only", "9.9"],
-              ["accuracy", "--out", "{file}"], ["bench", "--part", "fem"], ["mesh", "{bad}/mesh.msh"],
+              ["accuracy", "--out", "{file}"], ["bench", "--part", "fem", "--hard-cases"], ["mesh", "{bad}/mesh.msh"],
               ["compare", "{run}", "{bad}/run_garbage"], ["run", "--bogus"]]
 
 

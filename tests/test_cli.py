@@ -106,10 +106,11 @@ def test_unwritable_output_is_one_line(capsys, tmp_path):
     assert "Traceback" not in err
 
 
-def test_fem_request_is_refused_cleanly(capsys, tmp_path):
-    code, _, err = cli(capsys, "run", "--set", "solver.kind=fem", "--out", str(tmp_path / "o"))
+def test_fem_request_with_a_discrete_key_is_refused_cleanly(capsys, tmp_path):
+    code, _, err = cli(capsys, "run", "--set", "solver.kind=fem", "--set", "contact.exponent=3",
+                       "--out", str(tmp_path / "o"))
     assert code == 2 and len(err.strip().splitlines()) == 1
-    assert "solver.kind" in err
+    assert "contact.exponent" in err and "discrete" in err
     assert not (tmp_path / "o").exists()
 
 

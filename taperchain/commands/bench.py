@@ -2,6 +2,9 @@
 
 ``--part discrete`` (default): the discrete kernels against a C++
 transcription of the seed's program and scipy (discrete/bench.py).
+``--part fem``: the FEM's internal force + contact against DOLFINx's
+assemble_vector and PETSc's K·u per element-step, the Fig. 4.4 chain's wall
+time and the 3-D quarter model's 2-rank speed-up (fem/bench.py).
 ``--hard-cases``: every hard case of the discrete solver run or refused, with
 its measured figures, the adaptive step against the fixed one and the issue's
 targets (discrete/hard_cases.py; docs/hard_cases.md). ``--quick`` runs
@@ -11,9 +14,11 @@ from __future__ import annotations
 
 import json
 
+from taperchain.errors import SceneError
+
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--part", choices=("discrete",), default="discrete", help="which solver to benchmark")
+    parser.add_argument("--part", choices=("discrete", "fem"), default="discrete", help="which solver to benchmark")
     parser.add_argument("--hard-cases", action="store_true",
                         help="the hard-case matrix: each case run stably or refused with the reason")
     parser.add_argument("--quick", action="store_true", help="shorter runs, fewer repeats, CI-sized hard cases")
@@ -22,7 +27,14 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    if args.hard_cases:
+    if args.hard_cases and args.part == "fem":
+        raise SceneError("--hard-cases", "is the discrete solver's hard-case matrix; use it without --part fem")
+    if args.part == "fem":
+        import fem  # noqa: F401  (dolfinx_solver before dolfinx)
+        from fem.bench import format_report, run_bench
+
+        result, stem = run_bench(quick=args.quick), "bench_fem"
+    elif args.hard_cases:
         from discrete.hard_cases import format_report, hard_cases
 
         result, stem = hard_cases(quick=args.quick), "hard_cases"

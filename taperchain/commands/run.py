@@ -9,6 +9,7 @@ from taperchain import solvers
 from taperchain.errors import InstabilityError, SceneError
 from taperchain.model.scene import load_scene
 from taperchain.output import staged_directory
+from taperchain.parallel import is_writer
 from taperchain.progress import Progress
 
 log = logging.getLogger(__name__)
@@ -41,14 +42,18 @@ def main(args) -> int:
             print(f"taperchain: {message}", file=sys.stderr)
         else:
             log.info(message)
-    progress = Progress("run")
+    writer = is_writer()   # under mpiexec: every rank solves, rank 0 prints and writes
+    progress = Progress("run") if writer else None
     try:
         run = module.solve(scene, series=scene.outputs.series if recording else (), progress=progress)
     except InstabilityError as exc:   # stopped with the time, the place and the reason: keep what was done
-        progress.close()
-        if recording and exc.run is not None:
+        if progress is not None:
+            progress.close()
+        if recording and exc.run is not None and writer:
             _write(exc.run, exc.run.summary(), args, cost)
         raise
+    if not writer:
+        return 130 if run.interrupted else 0
     progress.close()
     summary = run.summary()
     for warning in run.warnings:

@@ -25,6 +25,7 @@ Units: µs, J, kN, m/s, as the names say.
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -88,6 +89,19 @@ class Series:
         return f"{self.name}.csv"
 
 
+def force_column(left: int, right: int, grains: int) -> str:
+    """The column name of the contact between ``left`` and ``right`` (−1 = head wall, ``grains`` = tail
+    wall; grains numbered from 1 in the name): F_headwall_1_kN, F_1_2_kN, …, F_N_tailwall_kN."""
+    a = "headwall" if left < 0 else str(left + 1)
+    b = "tailwall" if right >= grains else str(right + 1)
+    return f"F_{a}_{b}_kN"
+
+
+def force_columns(grains: int) -> tuple[str, ...]:
+    """Every contact's column in chain order: head wall, pairs, tail wall."""
+    return tuple(force_column(i - 1, i, grains) for i in range(grains + 1))
+
+
 @dataclass(frozen=True)
 class Cost:
     """What a run cost: steps of dt_us, kernel time (the time-stepping loop only) and wall time.
@@ -117,7 +131,9 @@ class Run:
     """One solved scene.
 
     ``series`` maps names to :class:`Series` in writing order (head_velocity
-    first); ``details`` holds solver-specific summary fields (JSON values).
+    first); ``details`` holds solver-specific summary fields (JSON values);
+    ``attachments`` are (name, path) of files or folders the solver wrote
+    elsewhere (FEM fields), moved into the output folder by :meth:`write`.
     """
 
     solver: str
@@ -129,6 +145,7 @@ class Run:
     details: dict = field(default_factory=dict)
     interrupted: bool = False
     warnings: tuple = ()
+    attachments: tuple = ()
 
     def summary(self) -> dict:
         """The JSON summary of ``taperchain run --json``: observables, cost, details."""
@@ -136,12 +153,16 @@ class Run:
                 "interrupted": self.interrupted, "warnings": list(self.warnings)}
 
     def write(self, directory: str | Path, *, summary: dict | None = None) -> list[str]:
-        """Every series as CSV (head_velocity.csv first), series.npz, summary.json, scene.toml.
+        """Every series as CSV (head_velocity.csv first), the attachments, series.npz, summary.json, scene.toml.
 
         Returns the file names in the order written.
         """
         directory = Path(directory)
         written = [s.write_csv(directory) for s in self.series.values()]
+        for name, path in self.attachments:
+            if Path(path).exists():
+                shutil.move(str(path), str(directory / name))
+                written.append(name)
         arrays = {"radii_mm": self.chain.radii_mm, "masses_mg": self.chain.masses_mg}
         for s in self.series.values():
             arrays[f"{s.name}__t_us"] = s.t_us

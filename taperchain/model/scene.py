@@ -212,6 +212,9 @@ class OutputsKeys:
     interval_us: float | None = key(None, "sampling interval of the series; auto = 1/20 of the shortest Hertz "
                                     "contact time (every contact sampled ≥ 20 times)", low=0.0, low_open=True,
                                     auto=True)
+    field_interval_us: float | None = key(None, 'interval of the FEM fields (outputs.series = "fields"); auto = '
+                                          "1/4 of the shortest Hertz contact time", low=0.0, low_open=True,
+                                          auto=True, solvers=FEM)
 
 
 @dataclass(frozen=True)
@@ -232,7 +235,8 @@ class MeshKeys:
                                      "it touches", low=0.0, low_open=True, auto=True, solvers=FEM)
     patch_factor: float = key(3.0, "radius of the tagged contact patches / expected Hertz contact radius",
                               low=1.0, high=100.0, solvers=FEM)
-    grading: float = key(0.3, "growth of the element size with distance from a contact pole, dh/dd (mm per mm)",
+    grading: float = key(0.1, "growth of the element size with distance from a contact pole, dh/dd (mm per mm; 0.1 "
+                         "resolves the contact's subsurface stress, 0.3 makes it ≈ 0.5 % stiffer, docs/fem.md)",
                          low=0.0, high=1.0, low_open=True, solvers=FEM)
     max_elements: int = key(5000000, "refuse to mesh when the estimated element count is larger", low=1,
                             solvers=FEM)
@@ -240,9 +244,21 @@ class MeshKeys:
 
 @dataclass(frozen=True)
 class FemKeys:
-    degree: int = key(1, "Lagrange degree of the displacement", choices=(1, 2), solvers=FEM)
-    dt_safety: float = key(0.5, "time step as a fraction of the stable one", low=0.0, high=1.0, low_open=True,
-                           solvers=FEM)
+    degree: int = key(1, "Lagrange degree of the displacement (P2 needs a mass lumping with positive vertex "
+                      "masses: not implemented)", choices=(1,), solvers=FEM)
+    dt_safety: float = key(0.9, "time step as a fraction of the estimated stable one (elements and contact "
+                           "springs, fem/timestep.py; 0.9 measured stable on every test mesh)", low=0.0, high=1.0,
+                           low_open=True, solvers=FEM)
+    penalty_factor: float = key(5.0, "contact penalty ε = penalty_factor·E/h_contact (kN/mm³, fem/contact.py); "
+                                "larger: less penetration, a smaller stable step", low=0.0, high=1.0e4,
+                                low_open=True, solvers=FEM)
+    max_penetration: float = key(0.1, "stop the run when a contact penetrates more than this fraction of its "
+                                 "Hertz maximum overlap", low=0.0, low_open=True, solvers=FEM)
+    force_window_us: float = key(0.5, "width of the moving window over which contact forces are the impulse "
+                                 "rate (de-noises node-by-node contact; 0: the raw penalty sum)", low=0.0,
+                                 solvers=FEM)
+    wall_far: str = key("fixed", "far faces of elastic wall blocks: fixed, absorbing (dashpots) or free",
+                        choices=("fixed", "absorbing", "free"), solvers=FEM)
 
 
 #: The sections in file order.
