@@ -13,8 +13,10 @@ def test_axisymmetric_pappus_volume_converges_to_four_thirds_pi_r_cubed():
     # Pappus volume 2π Σ A r̄ of the triangles (exact for the polygon) against
     # 4/3·π·R³ for the 5, 4.6, 4.232 mm grains: an inscribed polygon loses
     # ~(h/R)²/6 of the volume, so the error falls as h² (slope 2 ± 0.3).
+    # Grading 0.3 lets the size reach h_bulk within ~2 mm of the poles, so the bulk size sets the
+    # surface; at the FEM's default 0.1 the graded contact regions hold much of it (slope 1.3).
     levels = [0.8, 0.4, 0.2]
-    errors = _errors(levels, "chain.grains=3", "mesh.h_contact_mm=0.1")
+    errors = _errors(levels, "chain.grains=3", "mesh.h_contact_mm=0.1", "mesh.grading=0.3")
     slope = np.polyfit(np.log(levels), np.log(errors), 1)[0]
     assert abs(slope - 2.0) < 0.3
     assert errors[-1] < 1e-3  # fine mesh (h = R/25 .. R/21): the 1e-3
