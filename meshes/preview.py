@@ -17,8 +17,13 @@ import numpy as np
 VTK_CELL = {"triangle": 5, "tetra": 10}
 
 
-def _pyvista():
-    """pyvista, set up for offscreen rendering (imported lazily: it pulls in VTK)."""
+def offscreen_pyvista():
+    """pyvista, set up for offscreen rendering (imported lazily: it pulls in VTK).
+
+    The one place the render window is chosen: with no ``DISPLAY`` it is VTK's
+    EGL window (set before VTK is first imported). Used by the mesh previews and
+    by ``comparisons/render``.
+    """
     if not os.environ.get("DISPLAY"):
         os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista
@@ -46,7 +51,7 @@ def render(path: str | Path, msh_path: str | Path, *, dim: int, focus_z_mm: floa
     """Write the PNG preview of the mesh in ``msh_path``; close-ups centred at z = focus_z_mm."""
     import meshio
 
-    pv = _pyvista()
+    pv = offscreen_pyvista()
     mesh = meshio.read(msh_path, file_format="gmsh")
     cell_type = "triangle" if dim == 2 else "tetra"
     grid = _grid(pv, mesh.points, mesh.get_cells_type(cell_type),

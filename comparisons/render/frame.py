@@ -1,0 +1,77 @@
+"""One frame of a run drawn offscreen: the dataset, a fixed colour range, the colour bar and the time.
+
+Works for either kind of frames (:mod:`.fields`, :mod:`.chain`): both offer
+``times_us``, ``views``, ``label(field)``, ``range(field)`` and
+``dataset(pv, index, field, view)`` with point scalars ``value``.
+
+    >>> image = render_frame(frames, index=3, field="speed", view="side", size=(400, 300))  # doctest: +SKIP
+    >>> image.shape                                                                         # doctest: +SKIP
+    (300, 400, 3)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: Colour map of every picture (perceptually uniform, readable in grey).
+CMAP = "viridis"
+#: Unit vectors (camera direction from the focal point, view up) per view; the chain axis is X.
+CAMERAS = {"side": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+           "cutaway": ((0.35, 0.75, 0.85), (0.0, 0.0, 1.0)),
+           "revolved": ((0.35, 0.75, 0.85), (0.0, 0.0, 1.0))}
+
+
+def pyvista():
+    """pyvista set up for offscreen rendering (EGL when there is no display): the one place it is chosen."""
+    from meshes.preview import offscreen_pyvista
+
+    return offscreen_pyvista()
+
+
+class FrameRenderer:
+    """A plotter kept open across frames (one GL context for a whole movie), ``size`` = (width, height) px."""
+
+    def __init__(self, frames, *, field: str, view: str, size=(800, 600), clim=None):
+        self.pv = pyvista()
+        self.frames, self.field, self.view = frames, field, view
+        self.label = frames.label(field)
+        self.clim = clim if clim is not None else frames.range(field)
+        self.plotter = self.pv.Plotter(off_screen=True, window_size=tuple(size))
+        self.plotter.set_background("white")
+        self._camera = None
+
+    def render(self, index: int) -> np.ndarray:
+        """The frame ``index`` as an RGB image (height, width, 3) uint8."""
+        p = self.plotter
+        p.clear_actors()
+        data = self.frames.dataset(self.pv, index, self.field, self.view)
+        p.add_mesh(data, scalars="value", cmap=CMAP, clim=self.clim, nan_color="lightgrey", smooth_shading=True,
+                   split_sharp_edges=True, ambient=0.3, diffuse=0.75, specular=0.1,
+                   scalar_bar_args={"title": self.label, "color": "black", "fmt": "%.3g", "vertical": False,
+                                    "position_x": 0.25, "position_y": 0.04, "width": 0.5, "height": 0.08,
+                                    "title_font_size": 14, "label_font_size": 12})
+        p.add_text(f"t = {self.frames.times_us[index]:.2f} µs", position="upper_left", font_size=11, color="black",
+                   name="time")
+        if self._camera is None:  # one camera for every frame, fitted to the first
+            direction, up = CAMERAS[self.view]
+            c = np.array(data.center)
+            p.camera.focal_point = c
+            p.camera.position = c + np.asarray(direction)
+            p.camera.up = up
+            p.reset_camera()
+            p.camera.zoom(1.15)
+            self._camera = p.camera.copy()
+        else:
+            p.camera = self._camera.copy()
+        return np.asarray(p.screenshot(return_img=True))[..., :3].copy()
+
+    def close(self) -> None:
+        self.plotter.close()
+
+
+def render_frame(frames, *, index: int, field: str, view: str, size=(800, 600), clim=None) -> np.ndarray:
+    """One frame as an RGB array (see :class:`FrameRenderer`)."""
+    renderer = FrameRenderer(frames, field=field, view=view, size=size, clim=clim)
+    try:
+        return renderer.render(index)
+    finally:
+        renderer.close()
