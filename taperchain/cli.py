@@ -35,10 +35,11 @@ COMMANDS = {
     "bench": ("taperchain.commands.bench", "speed benchmarks and the hard-case matrix (--hard-cases)"),
     "mesh": ("taperchain.commands.mesh", "gmsh model of a scene's chain (axisymmetric or 3-D)"),
     "compare": ("taperchain.commands.compare", "head-particle velocity of two runs: RMS difference (seed Fig. 4.4)"),
+    "render": ("taperchain.commands.render", "offscreen pictures of a finished run: stills, montage, movie"),
 }
 #: What each subcommand's --out names (checked before the command runs); absent: no --out.
 OUTPUT_KIND = {"run": "dir", "sweep": "file", "figures": "dir", "accuracy": "dir", "bench": "dir", "mesh": "dir",
-               "compare": "dir"}
+               "compare": "dir", "render": "dir"}
 
 
 class UsageError(Exception):

@@ -180,10 +180,10 @@ class FieldFrames:
         if view == "side":
             return full.extract_surface(algorithm="dataset_surface")
         b = full.bounds
-        # the quadrant Y, Z > 0 (facing the camera), cut just off the symmetry planes: on them the mirrored
+        # the quadrant Y < 0 < Z (facing the camera), cut just off the symmetry planes: on them the mirrored
         # models' faces coincide with the cut and clipping there leaves ragged pieces
         eps = 1e-3 * (b[1] - b[0])
-        box = (b[0] - 1.0, b[1] + 1.0, eps, b[3] + 1.0, eps, b[5] + 1.0)
+        box = (b[0] - 1.0, b[1] + 1.0, b[2] - 1.0, -eps, eps, b[5] + 1.0)
         return full.clip_box(box, invert=True)
 
 
@@ -228,8 +228,8 @@ def revolve(pv, section, *, angle_deg: float = REVOLVED_DEG, resolution: int | N
     triangles = np.asarray(section.cells_dict[5]) if hasattr(section, "cells_dict") else \
         np.asarray(section.faces).reshape(-1, 4)[:, 1:]
     rings = resolution if full else resolution + 1
-    # from +Z round through −Y, −Z to +Y: the missing quarter (Y, Z > 0) faces the camera, as in the 3-D cut-away
-    phi = np.pi / 2 + np.radians(angle_deg) * np.arange(rings) / resolution
+    # from −Y round through −Z, +Y to +Z: the missing quarter (Y < 0 < Z) faces the camera, as in the 3-D cut-away
+    phi = np.pi + np.radians(angle_deg) * np.arange(rings) / resolution
     points = np.column_stack([np.tile(z, rings), np.outer(np.cos(phi), r).ravel(), np.outer(np.sin(phi), r).ravel()])
     edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
     unique, counts = np.unique(edges, axis=0, return_counts=True)

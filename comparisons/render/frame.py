@@ -16,8 +16,8 @@ import numpy as np
 CMAP = "viridis"
 #: Unit vectors (camera direction from the focal point, view up) per view; the chain axis is X.
 CAMERAS = {"side": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
-           "cutaway": ((0.35, 0.75, 0.85), (0.0, 0.0, 1.0)),
-           "revolved": ((0.35, 0.75, 0.85), (0.0, 0.0, 1.0))}
+           "cutaway": ((-0.35, -0.75, 0.85), (0.0, 0.0, 1.0)),
+           "revolved": ((-0.35, -0.75, 0.85), (0.0, 0.0, 1.0))}
 
 
 def pyvista():
@@ -30,13 +30,14 @@ def pyvista():
 class FrameRenderer:
     """A plotter kept open across frames (one GL context for a whole movie), ``size`` = (width, height) px."""
 
-    def __init__(self, frames, *, field: str, view: str, size=(800, 600), clim=None):
+    def __init__(self, frames, *, field: str, view: str, size=(800, 600), clim=None, decorations: bool = True):
         self.pv = pyvista()
         self.frames, self.field, self.view = frames, field, view
         self.label = frames.label(field)
         self.clim = clim if clim is not None else frames.range(field)
         self.plotter = self.pv.Plotter(off_screen=True, window_size=tuple(size))
         self.plotter.set_background("white")
+        self.decorations = decorations
         self._camera = None
 
     def render(self, index: int) -> np.ndarray:
@@ -46,11 +47,13 @@ class FrameRenderer:
         data = self.frames.dataset(self.pv, index, self.field, self.view)
         p.add_mesh(data, scalars="value", cmap=CMAP, clim=self.clim, nan_color="lightgrey", smooth_shading=True,
                    split_sharp_edges=True, ambient=0.3, diffuse=0.75, specular=0.1,
+                   show_scalar_bar=self.decorations,
                    scalar_bar_args={"title": self.label, "color": "black", "fmt": "%.3g", "vertical": False,
                                     "position_x": 0.25, "position_y": 0.04, "width": 0.5, "height": 0.08,
                                     "title_font_size": 14, "label_font_size": 12})
-        p.add_text(f"t = {self.frames.times_us[index]:.2f} µs", position="upper_left", font_size=11, color="black",
-                   name="time")
+        if self.decorations:
+            p.add_text(f"t = {self.frames.times_us[index]:.2f} µs", position="upper_left", font_size=11,
+                       color="black", name="time")
         if self._camera is None:  # one camera for every frame, fitted to the first
             direction, up = CAMERAS[self.view]
             c = np.array(data.center)

@@ -1,0 +1,49 @@
+"""What a run folder holds to draw: FEM fields (:mod:`.fields`) or a discrete chain (:mod:`.chain`).
+
+A folder written by ``taperchain run --out`` says its solver in
+``summary.json``. FEM fields are ``fields.xdmf`` (+ ``.h5``) in the folder or
+in its ``fields/`` subfolder; a discrete run needs ``positions.csv``.
+Anything else is a one-line SceneError naming RUN_DIR (exit 2).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from taperchain.errors import SceneError
+
+#: Where a FEM run's field files may be, relative to the run folder.
+FIELD_FILES = ("fields.xdmf", "fields/fields.xdmf")
+
+
+def open_run(directory: str | Path, *, warp: float = 1.0):
+    """The frames of the run in ``directory`` (FieldFrames or ChainFrames)."""
+    directory = Path(directory)
+    if not directory.exists():
+        raise SceneError("RUN_DIR", f"{directory} does not exist (a folder written by taperchain run --out)")
+    if not directory.is_dir():
+        raise SceneError("RUN_DIR", f"{directory} is not a directory (a folder written by taperchain run --out)")
+    solver = None
+    summary = directory / "summary.json"
+    if summary.is_file():
+        try:
+            solver = json.loads(summary.read_text(encoding="utf-8")).get("solver")
+        except (ValueError, UnicodeDecodeError, AttributeError):
+            raise SceneError("RUN_DIR", f"{summary}: not a JSON summary written by taperchain run") from None
+    fields = next((directory / f for f in FIELD_FILES if (directory / f).is_file()), None)
+    if fields is not None and solver in (None, "fem"):
+        from .fields import FieldFrames
+
+        frames = FieldFrames.open(fields, warp=warp)
+    elif solver == "fem":
+        raise SceneError("RUN_DIR", f"{directory} has no FEM fields (fields.xdmf): rerun with "
+                                    "--set 'outputs.series=[\"fields\"]' --out DIR")
+    elif solver is None and not (directory / "positions.csv").is_file():
+        raise SceneError("RUN_DIR", f"{directory} is not a run folder (no summary.json, fields.xdmf or positions.csv)")
+    else:
+        from .chain import ChainFrames
+
+        frames = ChainFrames.open(directory)
+    if len(frames.times_us) < 1:
+        raise SceneError("RUN_DIR", f"{directory}: no frames stored")
+    return frames
