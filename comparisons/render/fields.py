@@ -174,9 +174,9 @@ class FieldFrames:
         if self.file.dim == 2:
             section = to_picture(grid, dim=2)
             if view == "side":
-                return section.merge(section.reflect((0, 1, 0), point=(0, 0, 0)))
+                return section.merge(reflected(pv, section, 1))
             return revolve(pv, section, angle_deg=REVOLVED_DEG)
-        full = to_picture(mirrored(grid), dim=3)
+        full = to_picture(mirrored(pv, grid), dim=3)
         if view == "side":
             return full.extract_surface(algorithm="dataset_surface")
         b = full.bounds
@@ -198,14 +198,36 @@ def to_picture(grid, *, dim: int):
     return out
 
 
-def mirrored(grid):
+#: Node order that turns a reflected simplex the right way out again (VTK cell type → permutation).
+REORIENT = {5: [0, 2, 1], 10: [0, 2, 1, 3]}
+
+
+def reflected(pv, grid, axis: int):
+    """``grid`` (triangles or tetrahedra) mirrored in the plane coordinate ``axis`` = 0, cells kept positive.
+
+    (pyvista's ``reflect`` keeps the node order, which turns every cell inside out: negative volumes,
+    normals pointing in.)
+    """
+    points = np.array(grid.points)
+    points[:, axis] *= -1.0
+    types = np.asarray(grid.celltypes)
+    kind = int(types[0])
+    if kind not in REORIENT or np.any(types != kind):
+        raise ValueError(f"reflected: only all-triangle or all-tetrahedron grids (got VTK types {set(types)})")
+    k = len(REORIENT[kind])
+    cells = np.asarray(grid.cell_connectivity).reshape(-1, k)[:, REORIENT[kind]]
+    out = pv.UnstructuredGrid(np.hstack([np.full((len(cells), 1), k), cells]).ravel(), types.copy(), points)
+    for name in grid.point_data:
+        out.point_data[name] = np.asarray(grid.point_data[name])
+    return out
+
+
+def mirrored(pv, grid):
     """A half (y ≥ 0) or quarter (x, y ≥ 0) 3-D model reflected into the full spheres (model coordinates)."""
     scale = max(np.ptp(np.asarray(grid.points), axis=0).max(), 1.0)
     for axis in (0, 1):
         if np.asarray(grid.points)[:, axis].min() > -1e-9 * scale:
-            normal = [0.0, 0.0, 0.0]
-            normal[axis] = 1.0
-            grid = grid.merge(grid.reflect(normal, point=(0, 0, 0)))
+            grid = grid.merge(reflected(pv, grid, axis))
     return grid
 
 

@@ -1,0 +1,198 @@
+"""Offscreen renderings of finished runs (comparisons/render/, taperchain render).
+
+Pictures are checked by statistics, not against golden images: a frame is not
+blank (enough pixels differ from the white background), two frames at
+different times differ, the colour range is fixed across frames, a movie has
+the frames asked for. The FEM runs here are CI-sized (a few seconds each);
+their field files are written by fem/run.py and read back without DOLFINx.
+"""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from taperchain.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+SIZE = (320, 240)
+#: A frame is "not blank" when at least this fraction of its pixels is not background (the
+#: spheres fill ≈ 25–45 % of these pictures; a failed render is 0 % or a single colour).
+MIN_INK = 0.08
+#: Mean absolute pixel change (0–255) between frames at different times: the colours follow the
+#: speed (4–20 measured between the frames used); an unchanged picture gives 0.
+MIN_CHANGE = 1.0
+
+
+def ink(image: np.ndarray) -> float:
+    return float(np.mean(np.any(image < 250, axis=2)))
+
+
+def change(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.mean(np.abs(a.astype(float) - b.astype(float))))
+
+
+@pytest.fixture(scope="module")
+def fem_2d(tmp_path_factory):
+    """Axisymmetric sphere pair on a rigid wall, 12 µs, fields every 2 µs (≈ 4 s)."""
+    import fem  # noqa: F401  (dolfinx_solver first)
+    from mpi4py import MPI
+
+    from fem.problem import FemProblem
+    from fem.run import run_problem
+    from taperchain.model.materials.ti6al4v import TI6AL4V
+
+    out = tmp_path_factory.mktemp("fem2d")
+    problem = FemProblem(radii_mm=(5.0, 4.65), material=TI6AL4V, head_wall="none", tail_wall="rigid",
+                         velocity_m_s=10.0, duration_us=12.2, h_contact_mm=0.2, h_bulk_mm=0.8,
+                         field_interval_us=2.0, field_dir=str(out))
+    run_problem(problem, comm=MPI.COMM_WORLD)
+    return out
+
+
+@pytest.fixture(scope="module")
+def fem_3d(tmp_path_factory):
+    """3-D quarter model of the same pair, fields at t = 0 only (the mesh is what is compared)."""
+    import fem  # noqa: F401
+    from mpi4py import MPI
+
+    from fem.problem import FemProblem
+    from fem.run import run_problem
+    from taperchain.model.materials.ti6al4v import TI6AL4V
+
+    out = tmp_path_factory.mktemp("fem3d")
+    problem = FemProblem(radii_mm=(5.0, 4.65), material=TI6AL4V, head_wall="none", tail_wall="rigid",
+                         velocity_m_s=10.0, duration_us=0.2, dim=3, symmetry="quarter", h_contact_mm=0.3,
+                         field_interval_us=0.1, field_dir=str(out))
+    run_problem(problem, comm=MPI.COMM_WORLD)
+    return out
+
+
+@pytest.fixture(scope="module")
+def discrete_run(tmp_path_factory):
+    """The seed's Fig. 4.4 chain between walls with positions, velocities and contact forces, 80 µs."""
+    out = tmp_path_factory.mktemp("discrete") / "run"
+    assert main(["run", "scenes/fig4_4_discrete.toml", "--set", "run.duration_us=80", "--set", 'walls.head="elastic"',
+                 "--set", "outputs.interval_us=1.0",
+                 "--set", 'outputs.series=["positions","velocities","contact_forces"]', "--out", str(out)]) == 0
+    return out
+
+
+def test_fem_frames_are_drawn_and_change_with_time(fem_2d):
+    from comparisons.render.fields import FieldFrames
+    from comparisons.render.frame import FrameRenderer
+
+    frames = FieldFrames.open(fem_2d / "fields.xdmf")
+    assert len(frames.times_us) == 7 and frames.views == ("side", "revolved")
+    lo, hi = frames.range("speed")
+    assert lo >= 0 and 9.9 < hi < 11.5  # the head's 10 m/s, a little more where the contact rings
+    for view in frames.views:
+        renderer = FrameRenderer(frames, field="speed", view=view, size=SIZE)
+        first, later = renderer.render(0), renderer.render(4)
+        renderer.close()
+        assert first.shape == (SIZE[1], SIZE[0], 3)
+        assert ink(first) > MIN_INK and ink(later) > MIN_INK, view
+        assert change(first, later) > MIN_CHANGE, view
+
+
+def test_the_colour_range_is_the_runs_not_the_frames(fem_2d):
+    from comparisons.render.fields import FieldFrames
+
+    frames = FieldFrames.open(fem_2d / "fields.xdmf")
+    lo, hi = frames.range("speed")
+    per_frame = [frames.value("speed", i) for i in range(len(frames.times_us))]
+    assert lo == min(v.min() for v in per_frame) and hi == max(v.max() for v in per_frame)
+    # at t = 0 the head sphere moves at 10 m/s and the other rests: the first frame spans the range alone
+    assert per_frame[0].max() == pytest.approx(10.0) and per_frame[0].min() == 0.0
+
+
+def test_revolved_axisymmetric_picture_has_the_volume_of_the_3d_mesh(fem_2d, fem_3d):
+    from comparisons.render.fields import REVOLVED_DEG, FieldFrames, enclosed_volume, revolve, to_picture
+    from comparisons.render.frame import pyvista
+
+    pv = pyvista()
+    two = FieldFrames.open(fem_2d / "fields.xdmf", warp=0.0)
+    three = FieldFrames.open(fem_3d / "fields.xdmf", warp=0.0)
+    picture = revolve(pv, to_picture(two.grid(pv, 0, "speed"), dim=2), angle_deg=REVOLVED_DEG)
+    revolved = enclosed_volume(picture) * 360.0 / REVOLVED_DEG
+    mesh_3d = 4.0 * three.grid(pv, 0, "speed").volume  # quarter model
+    # both are polygonal spheres below 4/3·π·(5³ + 4.65³) = 944.8 mm³ (by 0.3 % and 0.4–0.9 %)
+    assert revolved == pytest.approx(mesh_3d, rel=0.01)
+    assert revolved == pytest.approx(4.0 / 3.0 * np.pi * (5.0**3 + 4.65**3), rel=0.01)
+
+
+def test_3d_cutaway_shows_the_inside(fem_3d):
+    from comparisons.render.fields import FieldFrames
+    from comparisons.render.frame import pyvista, render_frame
+
+    frames = FieldFrames.open(fem_3d / "fields.xdmf")
+    pv = pyvista()
+    full = frames.dataset(pv, 0, "speed", "side")
+    cut = frames.dataset(pv, 0, "speed", "cutaway")
+    assert full.bounds[2] == pytest.approx(-5.0, abs=0.05)  # the quarter model mirrored to whole spheres
+    assert 0.70 < cut.volume / (4.0 * frames.grid(pv, 0, "speed").volume) < 0.80  # three quarters left
+    assert ink(render_frame(frames, index=0, field="speed", view="cutaway", size=SIZE)) > MIN_INK
+
+
+def test_discrete_chain_frames_by_speed_and_force(discrete_run):
+    from comparisons.render.chain import ChainFrames
+    from comparisons.render.frame import FrameRenderer
+
+    frames = ChainFrames.open(discrete_run)
+    assert set(frames.fields) == {"speed", "force"} and frames.walls == (True, False)
+    assert frames.range("speed")[1] == pytest.approx(10.0, rel=0.5)  # the cascade speeds up the small grains
+    for field in ("speed", "force"):
+        renderer = FrameRenderer(frames, field=field, view="side", size=SIZE)
+        a, b = renderer.render(5), renderer.render(40)
+        renderer.close()
+        assert ink(a) > MIN_INK / 2 and change(a, b) > MIN_CHANGE, field
+
+
+def test_montage_has_a_row_per_time(discrete_run, tmp_path):
+    from PIL import Image
+
+    from comparisons.render.chain import ChainFrames
+    from comparisons.render.montage import montage
+
+    frames = ChainFrames.open(discrete_run)
+    path = montage(frames, tmp_path / "m.png", indices=[0, 20, 40, 60], field="speed", view="side", size=(400, 150))
+    image = np.asarray(Image.open(path).convert("RGB"))
+    assert image.shape[0] > 3 * image.shape[1] / 4  # four rows of a chain that is ≈ 4:1 wide
+    assert ink(image) > MIN_INK / 2
+
+
+def test_movie_has_the_requested_frames(discrete_run, tmp_path):
+    from comparisons.render.chain import ChainFrames
+    from comparisons.render.movie import gif_frames, movie, mp4_frames
+
+    frames = ChainFrames.open(discrete_run)
+    calls = []
+    files = movie(frames, tmp_path / "chain", indices=[0, 10, 20, 30, 40, 50, 60], field="speed", view="side",
+                  size=(200, 120), progress=lambda done, total: calls.append((done, total)))
+    assert [f.suffix for f in files] == [".gif", ".mp4"]
+    assert gif_frames(tmp_path / "chain.gif") == 7
+    assert mp4_frames(tmp_path / "chain.mp4") == 7
+    assert calls[-1] == (7, 7) and len(calls) == 7
+
+
+def test_render_command_without_display(fem_2d, tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "VTK_DEFAULT_OPENGL_WINDOW")}
+    out = tmp_path / "pictures"
+    done = subprocess.run([sys.executable, "-m", "taperchain.cli", "render", str(fem_2d), "--size", "240x180",
+                           "--times", "0,6,12", "--movie", "--frames", "4", "--format", "gif", "--out", str(out)],
+                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    names = sorted(p.name for p in out.iterdir())
+    assert "montage_speed_side.png" in names and "montage_speed_revolved.png" in names
+    assert any(n.startswith("speed_revolved_t0006.0") for n in names)  # the stored frame nearest 6 µs (6.01)
+    assert len([n for n in names if n.endswith(".gif")]) == 2
+    assert len(done.stdout.splitlines()) == len(names)
+
+
+def test_render_refuses_a_time_outside_the_run(fem_2d, capsys):
+    assert main(["render", str(fem_2d), "--times", "14"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--times" in err[0] and "12" in err[0]
+    assert not (fem_2d / "render").exists()
