@@ -3,7 +3,8 @@
 # pinned stack of requirements.lock (DOLFINx 0.11 from PyPI, numba, gmsh,
 # pyvista, ...) and the project installed editable into it. apt is used only
 # for the run-time libraries the wheels load (gmsh's X/GLU libraries, Mesa
-# EGL/GL for offscreen VTK), and only for those missing. Idempotent; quick
+# EGL/GL for offscreen VTK) and Debian's chromium (the tests draw the HTML
+# reports in it), and only for those missing. Idempotent; quick
 # when done. Fails with a one-line reason if no Python >= 3.12 is found or if
 # DOLFINx does not import afterwards.
 #
@@ -31,8 +32,10 @@ fi
 # ---- run-time libraries of the wheels (Debian package names) ----
 APT_RUNTIME=(libglu1-mesa libgl1 libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri libgomp1
              libx11-6 libxext6 libxfixes3 libxrender1 libxcursor1 libxft2 libxinerama1 libfontconfig1)
+# ---- for the tests: a real headless browser draws the HTML reports (tests/comparisons/test_report.py) ----
+APT_TEST=(chromium)
 missing=()
-for pkg in "${APT_RUNTIME[@]}"; do
+for pkg in "${APT_RUNTIME[@]}" "${APT_TEST[@]}"; do
     dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
 if [ ${#missing[@]} -gt 0 ]; then

@@ -40,11 +40,20 @@ def read_head_velocity(directory: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return data[:, 0], data[:, 1]
 
 
+def effective_window(t_a, t_b, window_us: float) -> float:
+    """``window_us``, or the shorter run's last sample if the window ends within one sample interval after it
+    (a run of duration T samples at whole steps and may stop just short of T); SceneError if longer."""
+    end = min(t_a[-1], t_b[-1])
+    slack = max(t_a[-1] - t_a[-2] if len(t_a) > 1 else 0.0, t_b[-1] - t_b[-2] if len(t_b) > 1 else 0.0)
+    if window_us > end + slack + 1e-9:
+        raise SceneError("--window-us", f"{window_us:g} µs is longer than the runs "
+                                        f"({end:.6g} µs); must be ≤ the shorter duration")
+    return float(min(window_us, end))
+
+
 def rms_difference(t_a, v_a, t_b, v_b, *, window_us: float, v0_m_s: float) -> float:
     """ε above: RMS of v_a − v_b over [0, window_us], relative to v0."""
-    if window_us > min(t_a[-1], t_b[-1]) + 1e-9:
-        raise SceneError("--window-us", f"{window_us:g} µs is longer than the runs "
-                                        f"({min(t_a[-1], t_b[-1]):.6g} µs); must be ≤ the shorter duration")
+    window_us = effective_window(t_a, t_b, window_us)
     inside = t_a <= window_us + 1e-12
     t = t_a[inside]
     diff = v_a[inside] - np.interp(t, t_b, v_b)
@@ -75,22 +84,26 @@ def _impact_speed(directory: Path, given: float | None) -> float:
     return load_scene(scene).impact.velocity_m_s
 
 
-def main(args) -> int:
+def main(args, *, extra=None) -> int:
+    """Compare ``args.a`` and ``args.b``; ``extra(stage)`` may add files to the --out folder."""
     if not args.window_us > 0:
         raise SceneError("--window-us", f"must be > 0 (got {args.window_us:g})")
     a, b = Path(args.a), Path(args.b)
     t_a, v_a = read_head_velocity(a)
     t_b, v_b = read_head_velocity(b)
     v0 = _impact_speed(a, args.v0_m_s)
-    eps = rms_difference(t_a, v_a, t_b, v_b, window_us=args.window_us, v0_m_s=v0)
-    result = {"a": str(a), "b": str(b), "window_us": args.window_us, "v0_m_s": v0, "rms_difference_over_v0": eps}
+    window = effective_window(t_a, t_b, args.window_us)
+    eps = rms_difference(t_a, v_a, t_b, v_b, window_us=window, v0_m_s=v0)
+    result = {"a": str(a), "b": str(b), "window_us": window, "v0_m_s": v0, "rms_difference_over_v0": eps}
     if args.out:
         from taperchain.output import atomic_write_text, staged_directory
 
         with staged_directory(args.out) as stage:
             atomic_write_text(stage / "comparison.json", json.dumps(result, indent=1) + "\n")
             _plot(t_a, v_a, t_b, v_b, result, stage / "head_velocity.png")
-    print(f"head velocity: RMS difference over the first {args.window_us:g} µs = {eps:.4f} v0 ({eps * v0:.4g} m/s)")
+            if extra is not None:
+                extra(stage)
+    print(f"head velocity: RMS difference over the first {window:g} µs = {eps:.4f} v0 ({eps * v0:.4g} m/s)")
     return 0
 
 

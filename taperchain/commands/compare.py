@@ -1,4 +1,20 @@
-"""``taperchain compare DIR_A DIR_B``: the head-particle velocity of two runs (comparisons/head_velocity.py).
+"""``taperchain compare``: discrete against continuum on one scene, or any two finished runs.
+
+    taperchain compare SCENE [--set KEY=VALUE …] [--out DIR]      # runs both solvers, writes the report
+    taperchain compare DIR_A DIR_B [--window-us 150] [--out DIR]  # two folders of taperchain run --out
+
+With a SCENE both solvers run the same chain, impact and walls (the scene's
+own keys; each solver's numerical keys — ``mesh.*``, ``fem.*`` for the FEM,
+the discrete step and integrator keys — are given only to the solver they
+belong to). A physical key that only one solver models (``effects.*`` for the
+FEM; restitution, damping, the exponent, preload for the discrete chain) makes
+the other refuse: the comparison is then refused before anything runs, in one
+line naming the solver, the key and why (exit 2). The runs go into
+``DIR/discrete`` and ``DIR/fem`` and the report beside them
+(comparisons/report.py: ``report.html``, ``report.md``, ``report.json``).
+
+With two run folders, the RMS head-velocity difference (comparisons/head_velocity.py)
+and with ``--out`` the same report of the two.
 
 This front-end checks the two run folders before the comparison reads them:
 each must be a directory holding a UTF-8 ``head_velocity.csv`` with the
@@ -8,16 +24,13 @@ increasing. Anything else is a one-line error naming the file (exit 2).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
+import shlex
+import sys
 from pathlib import Path
 
 from taperchain.errors import SceneError
-
-
-def add_arguments(parser) -> None:
-    from comparisons import head_velocity
-
-    head_velocity.add_arguments(parser)
 
 
 def check_run_folder(directory: str | Path, name: str) -> None:
@@ -54,12 +67,48 @@ def check_run_folder(directory: str | Path, name: str) -> None:
         raise SceneError(name, f"{path}: needs at least two samples")
 
 
-def main(args) -> int:
-    from comparisons import head_velocity
+#: The solvers a SCENE is run with, in report order (a, b).
+KINDS = ("discrete", "fem")
+#: What each solver records for the report (and for taperchain render on the runs).
+REPORT_SERIES = {"discrete": ("head_velocity", "positions", "velocities", "contact_forces", "energy"),
+                 "fem": ("head_velocity", "velocities", "contact_forces", "energy")}
+#: Keys that set how one solver computes, not what is simulated: given only to the solver that uses them.
+NUMERICAL_SECTIONS = ("mesh", "fem")
+NUMERICAL_KEYS = ("run.contact_time_fraction", "run.integrator", "run.stepping", "run.pass_through",
+                  "run.max_steps", "run.timestep_us", "contact.unloading_switch", "outputs.interval_us",
+                  "outputs.field_interval_us", "outputs.series")
+DEFAULT_OUT = "results/compare"
 
+
+def add_arguments(parser) -> None:
+    parser.add_argument("paths", nargs="+", metavar="SCENE | DIR_A DIR_B",
+                        help="a scene file (run both solvers), or two folders written by taperchain run --out")
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="with a SCENE: override a scene key (repeatable)")
+    parser.add_argument("--window-us", type=float, default=150.0,
+                        help="compare head velocities over [0, T] (default 150 µs, or the shorter run)")
+    parser.add_argument("--v0-m-s", type=float, default=None, help="impact speed (default: from the scene)")
+    parser.add_argument("--fields", action="store_true", help="with a SCENE: also record the FEM fields (for render)")
+    parser.add_argument("--out", metavar="DIR", help="write the runs (SCENE) and the report; "
+                                                     f"with a SCENE default {DEFAULT_OUT}/<scene name>")
+
+
+def main(args) -> int:
     for option, value in (("--window-us", args.window_us), ("--v0-m-s", args.v0_m_s)):
         if value is not None and not (math.isfinite(value) and value > 0):
             raise SceneError(option, f"must be a finite number > 0 (got {value:g})")
+    if len(args.paths) > 2:
+        raise SceneError("", f"compare takes a SCENE or two run folders DIR_A DIR_B (got {len(args.paths)} paths)")
+    if len(args.paths) == 1:
+        if Path(args.paths[0]).is_dir():
+            raise SceneError("DIR_B", f"missing: {args.paths[0]} is a folder; compare it with another "
+                                      "(taperchain compare DIR_A DIR_B), or give a scene file")
+        return compare_scene(args)
+    if args.overrides:
+        raise SceneError("--set", "applies to a SCENE; two run folders are compared as they were run")
+    if args.fields:
+        raise SceneError("--fields", "applies to a SCENE; two run folders are compared as they were run")
+    args.a, args.b = args.paths
     check_run_folder(args.a, "DIR_A")
     check_run_folder(args.b, "DIR_B")
     if args.v0_m_s is None and (Path(args.a) / "scene.toml").exists():
@@ -69,4 +118,100 @@ def main(args) -> int:
             load_scene(Path(args.a) / "scene.toml")
         except SceneError as exc:
             raise SceneError("DIR_A", f"{Path(args.a) / 'scene.toml'}: {exc}") from None
-    return head_velocity.main(args)
+    return _compare_folders(args)
+
+
+def _compare_folders(args) -> int:
+    from comparisons import head_velocity
+    from comparisons.report import RunFolder, write_report
+
+    if not args.out:
+        return head_velocity.main(args)
+    extra = {}
+
+    def report(stage):
+        a, b = RunFolder.read(args.a), RunFolder.read(args.b)
+        if a.label == b.label:  # two runs of one solver: name them by their folders
+            a = dataclasses.replace(a, label=f"{a.label} {Path(args.a).name}")
+            b = dataclasses.replace(b, label=f"{b.label} {Path(args.b).name}")
+        extra["numbers"] = write_report(stage, a, b, window_us=args.window_us, v0_m_s=head_velocity._impact_speed(
+            Path(args.a), args.v0_m_s), command=_command(args))
+
+    code = head_velocity.main(args, extra=report)
+    print(f"taperchain compare: report in {Path(args.out) / 'report.html'}")
+    return code
+
+
+def scene_for(base, kind: str, *, fields: bool = False):
+    """The scene as ``kind`` runs it: solver.kind set, the other solver's numerical keys dropped, the
+    report's series recorded. Physical keys the solver does not model stay (and make it refuse)."""
+    drop = {k: None for k in base.keys_not_for(kind)
+            if k.split(".")[0] in NUMERICAL_SECTIONS or k in NUMERICAL_KEYS}
+    series = list(REPORT_SERIES[kind]) + (["fields"] if fields and kind == "fem" else [])
+    return base.replace(**drop, **{"solver.kind": kind, "outputs.series": series})
+
+
+def compare_scene(args) -> int:
+    """Check the scene with both solvers, run both, write the runs and the report (all or nothing)."""
+    import time
+
+    from comparisons.report import RunFolder, write_report
+    from taperchain import solvers
+    from taperchain.model.scene import load_scene
+    from taperchain.output import check_target, staged_directory
+    from taperchain.progress import Progress
+
+    path = args.paths[0]
+    base = load_scene(path, args.overrides)
+    scenes, refusals = {}, []
+    for kind in KINDS:
+        try:
+            scenes[kind] = scene_for(base, kind, fields=args.fields)
+            unmodelled = scenes[kind].keys_not_for(kind)
+            if unmodelled:
+                others = " and ".join(k for k in KINDS if k != kind)
+                raise SceneError(unmodelled[0], f"not modelled by the {kind} solver (a key of the {others} "
+                                                "solver only)" + (f"; also {', '.join(unmodelled[1:])}"
+                                                                  if len(unmodelled) > 1 else ""))
+            solvers.check(scenes[kind])
+        except SceneError as exc:
+            refusals.append(f"the {kind} solver refuses {exc}")
+    if refusals:
+        raise SceneError("SCENE", f"{path}: cannot compare the solvers on this scene; " + "; ".join(refusals))
+    out = Path(args.out) if args.out else Path(DEFAULT_OUT) / Path(path).stem
+    check_target(out, kind="dir")
+    v0 = args.v0_m_s or base.impact.velocity_m_s
+    with staged_directory(out) as stage:
+        folders = []
+        for kind in KINDS:
+            start = time.perf_counter()
+            progress = Progress(f"compare: {kind}")
+            scene = scenes[kind]
+            run = solvers.solve(scene, series=scene.outputs.series, progress=progress)
+            progress.close()
+            (stage / kind).mkdir()
+            run.write(stage / kind, summary=run.summary())
+            print(f"taperchain compare: {kind} run done in {time.perf_counter() - start:.1f} s", file=sys.stderr)
+            folders.append(dataclasses.replace(RunFolder.read(stage / kind), path=out / kind))
+        a, b = folders
+        numbers = write_report(stage, a, b, window_us=min(args.window_us, float(a.t_us[-1]), float(b.t_us[-1])),
+                               v0_m_s=v0, command=_command(args))
+    print(f"{a.label} against {b.label}: head velocity RMS difference over the first {numbers['window_us']:g} µs = "
+          f"{numbers['rms_difference_over_v0']:.4f} v0; report: {out / 'report.html'}")
+    return 0
+
+
+def _command(args) -> str:
+    """The command line that reproduces the report."""
+    argv = ["taperchain", "compare", *args.paths]
+    for item in args.overrides:
+        argv += ["--set", item]
+    if args.window_us != 150.0:
+        argv += ["--window-us", f"{args.window_us:g}"]
+    if args.v0_m_s is not None:
+        argv += ["--v0-m-s", f"{args.v0_m_s:g}"]
+    if getattr(args, "fields", False):
+        argv.append("--fields")
+    if args.out:
+        argv += ["--out", str(args.out)]
+    return shlex.join(argv)
