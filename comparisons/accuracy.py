@@ -1,13 +1,17 @@
 """``taperchain accuracy``: error against cost for every solver knob.
 
-    taperchain accuracy [--part discrete|meshes] [--quick] [--out DIR]
+    taperchain accuracy [--part discrete|fem|meshes] [--quick] [--out DIR] [--report]
 
 Question: how accurate are E_K, F_out and the energy balance for a given time
 step or tolerance, and which integrator reaches a given accuracy cheapest?
 The discrete part (discrete/accuracy.py) runs velocity Verlet, yoshida4,
 DOP853 and RK45 over ladders of their knobs on four representative scenes,
 against a cross-checked tight reference, and checks the automatic time step.
-Parts are listed in :data:`PARTS`; the FEM and mesh parts are added there.
+The FEM part (fem/accuracy.py) varies h_contact, the penalty factor and the
+time-step safety on a chain; the mesh part the mesh sizes. Parts are listed in
+:data:`PARTS`. ``--report`` gathers them on one page
+(comparisons/accuracy_report.py: error against wall time for every knob, the
+cheapest setting for each target accuracy).
 
 Writes (through a staged directory: all files or none) ``accuracy_discrete.csv``,
 ``orders_discrete.csv``, ``verdict_discrete.csv``, ``auto_timestep.csv``,
@@ -123,8 +127,32 @@ def meshes_part(stage: Path, *, quick: bool) -> str:
     return text
 
 
+def fem_part(stage: Path, *, quick: bool) -> str:
+    """The FEM knobs (h_contact, penalty factor, dt safety) one at a time on a chain (fem/accuracy.py).
+
+    Full: the seed's Fig. 4.4 chain over 150 µs, h_contact 0.2/0.1/0.05 mm against 0.025 mm (long: the
+    reference alone is minutes on 2 cores). ``quick``: the chain's first pair over 26 µs (its first
+    contact, 22 µs), h_contact 0.4/0.2 against 0.1 mm (≈ 5 s).
+    """
+    import fem  # noqa: F401  (dolfinx_solver first)
+    from fem.accuracy import CHAIN, accuracy_study, markdown
+
+    if quick:
+        base = CHAIN.replace(radii_mm=CHAIN.radii_mm[:2], duration_us=26.0, h_contact_mm=0.2)
+        rows = accuracy_study(base, h_contact_mm=(0.4, 0.2), penalty_factors=(2.0, 10.0), dt_safeties=(0.5,),
+                              reference=base.replace(h_contact_mm=0.1))
+    else:
+        rows = accuracy_study()
+    columns = ["setting", "value", "rms_head_v_over_v0", "contact_time_error", "wall_s", "kernel_s", "cells", "dt_us"]
+    _write_rows(stage / "accuracy_fem.csv", rows, columns)
+    text = ("# FEM: accuracy against cost" + (" (quick: the first pair, 26 µs)" if quick else " (Fig. 4.4 chain)")
+            + "\n\nErrors against the reference row (its h_contact halved below the finest).\n\n" + markdown(rows))
+    atomic_write_text(stage / "accuracy_fem.txt", text)
+    return text
+
+
 #: name → function(stage, quick=...) -> report text.
-PARTS = {"discrete": discrete_part, "meshes": meshes_part}
+PARTS = {"discrete": discrete_part, "fem": fem_part, "meshes": meshes_part}
 
 
 def add_arguments(parser) -> None:
@@ -132,12 +160,26 @@ def add_arguments(parser) -> None:
                         help="which part to run (repeatable; default: all available)")
     parser.add_argument("--quick", action="store_true", help="short ladders and a cheaper reference (a smoke run)")
     parser.add_argument("--out", metavar="DIR", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    parser.add_argument("--report", action="store_true",
+                        help="also accuracy_report.html/.md: every knob's error against wall time on one page, "
+                             "and the cheapest setting for each target accuracy")
 
 
 def main(args) -> int:
+    import shlex
+
     parts = args.part or list(PARTS)
+    texts = {}
     with staged_directory(args.out) as stage:
         for part in parts:
-            print(PARTS[part](stage, quick=args.quick), end="")
-    print(f"taperchain accuracy: wrote {args.out}")
+            texts[part] = PARTS[part](stage, quick=args.quick)
+            print(texts[part], end="")
+        if args.report:
+            from .accuracy_report import gather, write_report
+
+            argv = ["taperchain", "accuracy"] + [a for p in (args.part or []) for a in ("--part", p)]
+            argv += (["--quick"] if args.quick else []) + ["--out", str(args.out), "--report"]
+            write_report(stage, gather(stage), command=shlex.join(argv), texts=texts)
+    print(f"taperchain accuracy: wrote {args.out}" + (f" (report: {Path(args.out) / 'accuracy_report.html'})"
+                                                      if args.report else ""))
     return 0
