@@ -74,7 +74,7 @@ def fem_3d(tmp_path_factory):
 def discrete_run(tmp_path_factory):
     """The seed's Fig. 4.4 chain between walls with positions, velocities and contact forces, 80 µs."""
     out = tmp_path_factory.mktemp("discrete") / "run"
-    assert main(["run", "scenes/fig4_4_discrete.toml", "--set", "run.duration_us=80", "--set", 'walls.head="elastic"',
+    assert main(["run", str(ROOT / "scenes" / "fig4_4_discrete.toml"), "--set", "run.duration_us=80", "--set", 'walls.head="elastic"',
                  "--set", "outputs.interval_us=1.0",
                  "--set", 'outputs.series=["positions","velocities","contact_forces"]', "--out", str(out)]) == 0
     return out

@@ -20,6 +20,7 @@ import pytest
 from comparisons.report import COST_ROWS, SUMMARY_ROWS, first_contact
 from taperchain.cli import main
 
+ROOT = Path(__file__).resolve().parents[2]
 SERIES = 'outputs.series=["head_velocity","contact_forces","energy"]'
 
 
@@ -27,7 +28,7 @@ SERIES = 'outputs.series=["head_velocity","contact_forces","energy"]'
 def report(tmp_path_factory):
     root = tmp_path_factory.mktemp("report")
     for name, walls in (("walls", "elastic"), ("free", "none")):
-        assert main(["run", "scenes/fig4_4_discrete.toml", "--set", SERIES, "--set", "run.duration_us=150",
+        assert main(["run", str(ROOT / "scenes" / "fig4_4_discrete.toml"), "--set", SERIES, "--set", "run.duration_us=150",
                      "--set", f'walls.head="{walls}"', "--set", f'walls.tail="{walls}"', "--out",
                      str(root / name)]) == 0
     assert main(["compare", str(root / "walls"), str(root / "free"), "--out", str(root / "report")]) == 0
@@ -142,7 +143,7 @@ def test_the_html_page_stands_alone(report):
 
 def test_compare_scene_names_the_solver_that_refuses(tmp_path, capsys):
     out = tmp_path / "c"
-    assert main(["compare", "scenes/compare_plastic_50.toml", "--out", str(out)]) == 2
+    assert main(["compare", str(ROOT / "scenes" / "compare" / "plastic_50.toml"), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert "the discrete solver refuses effects.plasticity" in err[0] and "not modelled" in err[0]
@@ -154,7 +155,7 @@ def test_comparison_scenes_load():
 
     from taperchain.commands.compare import scene_for
 
-    for path in sorted(Path("scenes").glob("compare_*.toml")):
+    for path in sorted((ROOT / "scenes" / "compare").glob("*.toml")):
         base = load_scene(path)
         discrete = scene_for(base, "discrete")
         assert not any(k.startswith(("mesh.", "fem.")) for k in discrete.explicit), path
