@@ -16,8 +16,8 @@ import numpy as np
 CMAP = "viridis"
 #: Unit vectors (camera direction from the focal point, view up) per view; the chain axis is X.
 CAMERAS = {"side": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
-           "cutaway": ((-0.35, -0.75, 0.85), (0.0, 0.0, 1.0)),
-           "revolved": ((-0.35, -0.75, 0.85), (0.0, 0.0, 1.0))}
+           "cutaway": ((-0.25, -0.8, 0.6), (0.0, 0.0, 1.0)),
+           "revolved": ((-0.25, -0.8, 0.6), (0.0, 0.0, 1.0))}
 
 
 def pyvista():
@@ -49,9 +49,10 @@ class FrameRenderer:
                    split_sharp_edges=True, ambient=0.3, diffuse=0.75, specular=0.1,
                    show_scalar_bar=self.decorations,
                    scalar_bar_args={"title": self.label, "color": "black", "fmt": "%.3g", "vertical": False,
-                                    "position_x": 0.25, "position_y": 0.04, "width": 0.5, "height": 0.08,
+                                    "position_x": 0.25, "position_y": 0.02, "width": 0.5, "height": 0.11,
                                     "title_font_size": 14, "label_font_size": 12})
         if self.decorations:
+            p.scalar_bar.SetTextPositionToPrecedeScalarBar()  # tick labels below the bar, title above
             p.add_text(f"t = {self.frames.times_us[index]:.2f} µs", position="upper_left", font_size=11,
                        color="black", name="time")
         if self._camera is None:  # one camera for every frame, fitted to the first
@@ -60,8 +61,10 @@ class FrameRenderer:
             p.camera.focal_point = c
             p.camera.position = c + np.asarray(direction)
             p.camera.up = up
+            if self.view == "side":  # a side view is an elevation: no perspective
+                p.enable_parallel_projection()
             p.reset_camera()
-            p.camera.zoom(1.15)
+            p.camera.zoom(1.15 if self.view == "side" else 1.35)
             self._camera = p.camera.copy()
         else:
             p.camera = self._camera.copy()

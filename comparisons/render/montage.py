@@ -47,9 +47,9 @@ def montage(frames, path: str | Path, *, indices, field: str, view: str, size=(8
     h, w = images[0].shape[:2]
     width_in = max(w / dpi, 4.0)
     row_in = width_in * h / w
-    fig = Figure(figsize=(width_in + 1.2, row_in * len(images) + 0.9), dpi=dpi)
+    fig = Figure(figsize=(width_in + 1.2, row_in * len(images) + 1.1), dpi=dpi)
     top = 1.0 - 0.15 / fig.get_figheight()
-    bottom = 0.75 / fig.get_figheight()
+    bottom = 0.95 / fig.get_figheight()
     step = (top - bottom) / len(images)
     for k, (index, image) in enumerate(zip(indices, images)):
         ax = fig.add_axes((1.1 / fig.get_figwidth(), top - (k + 1) * step, width_in / fig.get_figwidth(), step))
@@ -57,7 +57,7 @@ def montage(frames, path: str | Path, *, indices, field: str, view: str, size=(8
         ax.set_axis_off()
         fig.text(0.9 / fig.get_figwidth(), top - (k + 0.5) * step, f"{frames.times_us[index]:.1f} µs",
                  ha="right", va="center", fontsize=9)
-    cax = fig.add_axes((0.2, 0.35 / fig.get_figheight(), 0.6, 0.15 / fig.get_figheight()))
+    cax = fig.add_axes((0.2, 0.55 / fig.get_figheight(), 0.6, 0.15 / fig.get_figheight()))
     bar = fig.colorbar(ScalarMappable(Normalize(*renderer.clim), cmap=CMAP), cax=cax, orientation="horizontal")
     bar.set_label(renderer.label, fontsize=9)
     bar.ax.tick_params(labelsize=8)
