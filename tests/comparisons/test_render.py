@@ -196,3 +196,38 @@ def test_render_refuses_a_time_outside_the_run(fem_2d, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--times" in err[0] and "12" in err[0]
     assert not (fem_2d / "render").exists()
+
+
+def test_cell_fields_of_plasticity_are_offered_in_their_units(tmp_path):
+    """DG0 fields (the plasticity branch writes equivalent_plastic_strain and von_mises_GPa per cell)."""
+    import fem  # noqa: F401
+    from dolfinx import fem as dfem
+    from dolfinx import mesh as dmesh
+    from mpi4py import MPI
+
+    from comparisons.render.fields import FieldFrames
+    from comparisons.render.frame import render_frame
+    from fem.output import FieldWriter
+
+    domain = dmesh.create_rectangle(MPI.COMM_WORLD, [[0.0, 0.0], [5.0, 10.0]], [5, 10], dmesh.CellType.triangle)
+    V = dfem.functionspace(domain, ("Lagrange", 1, (2,)))
+    W = dfem.functionspace(domain, ("DG", 0))
+    u, v = dfem.Function(V, name="displacement_mm"), dfem.Function(V, name="velocity_mm_us")
+    strain, stress = dfem.Function(W, name="equivalent_plastic_strain"), dfem.Function(W, name="von_mises_GPa")
+    writer = FieldWriter(MPI.COMM_WORLD, tmp_path, [u, v, strain, stress], formats=("xdmf",))
+    for t in (0.0, 1.0):
+        v.interpolate(lambda x: np.vstack([0 * x[0], 0.01 * (1 + t) + 0 * x[0]]))
+        stress.interpolate(lambda x: 0.1 * (1 + t) * x[1])   # GPa, rising along z
+        strain.interpolate(lambda x: 0.01 * t * x[0])
+        writer.write(t)
+    writer.close()
+    frames = FieldFrames.open(tmp_path / "fields.xdmf")
+    assert {"speed", "von_mises", "plastic_strain"} <= set(frames.fields)
+    assert frames.label("von_mises") == "von Mises stress (MPa)"
+    assert frames.file.center("von_mises_GPa") == "Cell"
+    # cell centroids z in (0.33, 9.67) mm: 0.1–0.2 GPa·z → MPa
+    lo, hi = frames.range("von_mises")
+    assert 0.1 * 1000 * 0.3 < lo < 0.1 * 1000 * 0.4 and 0.2 * 1000 * 9.6 < hi < 0.2 * 1000 * 9.7
+    assert frames.range("speed") == pytest.approx((10.0, 20.0))
+    for field in ("von_mises", "plastic_strain"):
+        assert ink(render_frame(frames, index=1, field=field, view="revolved", size=SIZE)) > MIN_INK
