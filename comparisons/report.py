@@ -48,6 +48,8 @@ SUMMARY_ROWS = {
     "F_tail_net_kN": "seed's F_out, net force on tail grain (kN)", "t_F_tail_net_us": "t of seed's F_out (µs)",
     "KE_in_J": "KE_in (J)", "energy_error": "energy error (relative)", "energy_final_J": "energy at end (J)",
 }
+#: Rows whose relative difference means nothing (an error's change is read absolutely).
+ABSOLUTE_ONLY = ("energy_error",)
 COST_ROWS = {"steps": "steps", "dt_us": "time step (µs)", "t_end_us": "simulated time (µs)",
              "kernel_s": "kernel time (s)", "wall_s": "wall time (s)", "elements": "elements", "dofs": "dofs"}
 
@@ -142,11 +144,12 @@ def compare(a: RunFolder, b: RunFolder, *, window_us: float, v0_m_s: float, comm
         if x is None and y is None:
             continue
         diff = y - x if x is not None and y is not None else None
-        rel = diff / x if diff is not None and x not in (0, 0.0) else None
+        rel = diff / x if diff is not None and x not in (0, 0.0) and key not in ABSOLUTE_ONLY else None
         rows.append({"key": key, "label": label, "a": x, "b": y, "b_minus_a": diff, "relative": rel})
     times_a, times_b = a.contact_times(), b.contact_times()
     contacts = [{"contact": name, "a": times_a.get(name), "b": times_b.get(name)}
-                for name in dict.fromkeys(list(times_a) + list(times_b))]
+                for name in dict.fromkeys(list(times_a) + list(times_b))
+                if any(x is not None for x in (times_a.get(name) or []) + (times_b.get(name) or []))]
     ke_in = a.summary.get("KE_in_J") or b.summary.get("KE_in_J")
     vibration = {}
     for side, run in (("a", a), ("b", b)):

@@ -186,7 +186,11 @@ def test_render_command_without_display(fem_2d, tmp_path):
     assert done.returncode == 0, done.stderr
     names = sorted(p.name for p in out.iterdir())
     assert "montage_speed_side.png" in names and "montage_speed_revolved.png" in names
-    assert any(n.startswith("speed_revolved_t0006.0") for n in names)  # the stored frame nearest 6 µs (6.01)
+    from comparisons.render.fields import FieldFrames
+
+    times = FieldFrames.open(fem_2d / "fields.xdmf").times_us
+    nearest = times[np.argmin(np.abs(times - 6.0))]  # the stored frame nearest 6 µs (whole steps: 5.99 … 6.01)
+    assert f"speed_revolved_t{nearest:07.2f}us.png" in names
     assert len([n for n in names if n.endswith(".gif")]) == 2
     assert len(done.stdout.splitlines()) == len(names)
 
@@ -194,7 +198,10 @@ def test_render_command_without_display(fem_2d, tmp_path):
 def test_render_refuses_a_time_outside_the_run(fem_2d, capsys):
     assert main(["render", str(fem_2d), "--times", "14"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--times" in err[0] and "12" in err[0]
+    from comparisons.render.fields import FieldFrames
+
+    last = FieldFrames.open(fem_2d / "fields.xdmf").times_us[-1]
+    assert len(err) == 1 and "--times" in err[0] and f"{last:.4g} µs" in err[0]
     assert not (fem_2d / "render").exists()
 
 
@@ -231,3 +238,19 @@ def test_cell_fields_of_plasticity_are_offered_in_their_units(tmp_path):
     assert frames.range("speed") == pytest.approx((10.0, 20.0))
     for field in ("von_mises", "plastic_strain"):
         assert ink(render_frame(frames, index=1, field=field, view="revolved", size=SIZE)) > MIN_INK
+
+
+def test_render_reads_a_fem_run_folder(tmp_path):
+    """taperchain run --out with the FEM's fields (written into DIR/fields), then render: the real path."""
+    run = tmp_path / "fem"
+    assert main(["run", str(ROOT / "scenes" / "fig4_4_fem.toml"), "--set", "run.duration_us=8",
+                 "--set", 'outputs.series=["head_velocity","fields"]', "--set", "outputs.field_interval_us=2",
+                 "--out", str(run)]) == 0
+    assert (run / "fields" / "fields.xdmf").is_file()
+    assert main(["render", str(run), "--size", "240x180", "--times", "0,8", "--view", "side"]) == 0
+    from PIL import Image
+
+    stills = sorted((run / "render").glob("speed_side_t*.png"))
+    assert len(stills) == 2
+    a, b = (np.asarray(Image.open(p).convert("RGB")) for p in stills)
+    assert ink(a) > MIN_INK and change(a, b) > MIN_CHANGE

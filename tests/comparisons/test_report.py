@@ -197,3 +197,32 @@ def test_a_headless_browser_draws_the_page_and_its_images(report, tmp_path):
     # matplotlib's first line colour (C0, #1f77b4) is on the page only inside the plot image
     blue = np.all(np.abs(pixels - [31, 119, 180]) < 12, axis=2)
     assert blue.sum() > 200
+
+
+def test_compare_scene_runs_both_solvers_and_reports_their_numbers(tmp_path):
+    """The Fig. 4.4 comparison scene over its first 30 µs (the FEM part ≈ 3 s at the scene's CI mesh)."""
+    out = tmp_path / "c"
+    assert main(["compare", str(ROOT / "scenes" / "compare" / "fig4_4.toml"), "--set", "run.duration_us=30",
+                 "--out", str(out)]) == 0
+    numbers = json.loads((out / "report.json").read_text())
+    assert numbers["a"]["solver"] == "discrete" and numbers["b"]["solver"] == "fem"
+    summaries = {side: json.loads((out / run / "summary.json").read_text())
+                 for side, run in (("a", "discrete"), ("b", "fem"))}
+    for row in numbers["rows"]:
+        assert row["a"] == summaries["a"].get(row["key"]) and row["b"] == summaries["b"].get(row["key"])
+    # matched boundaries: both free ends, the same chain and impact (KE_in: FEM's polygonal spheres, −0.09 %)
+    assert summaries["b"]["KE_in_J"] == pytest.approx(summaries["a"]["KE_in_J"], rel=2e-3)
+    # the first pair's contact: Hertz 22.3 µs in the chain; the continuum's is ≈ 1–2 % shorter
+    pair = next(c for c in numbers["contact_times_us"] if c["contact"] == "F_1_2_kN")
+    assert pair["a"][2] == pytest.approx(22.3, abs=0.2) and 0.97 < pair["b"][2] / pair["a"][2] < 1.0
+    # vibration: the FEM's energy.csv, last row, summed over the spheres
+    with open(out / "fem" / "energy.csv", newline="") as fh:
+        columns = next(csv.reader(fh))
+    data = np.loadtxt(out / "fem" / "energy.csv", delimiter=",", skiprows=1)
+    vib = sum(data[-1, j] for j, c in enumerate(columns) if c.startswith("vibration_"))
+    assert numbers["vibration"]["b"]["vibration_final_J"] == pytest.approx(vib, rel=1e-12)
+    assert numbers["vibration"]["a"]["vibration_final_J"] == 0.0
+    # within the 3 % the FEM comparison must meet (test_head_velocity.py): measured ε = 0.0134 v0 over these
+    # 30 µs, 0.0100 v0 over the scene's full 150 µs
+    assert numbers["rms_difference_over_v0"] < 0.03
+    assert "taperchain compare" in (out / "report.html").read_text().split("<img")[0]
