@@ -11,7 +11,7 @@ from taperchain.cli import main
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
     out = tmp_path_factory.mktemp("accuracy") / "acc"
-    # the FEM part, quick: the Fig. 4.4 chain's first pair over 26 µs, 5 runs (≈ 6 s)
+    # the FEM part, quick: the Fig. 4.4 chain over 40 µs, one knob at a time (≈ 18 s)
     assert main(["accuracy", "--part", "fem", "--quick", "--report", "--out", str(out)]) == 0
     return out
 
@@ -27,8 +27,8 @@ def test_the_page_has_a_plot_per_solver_and_the_reproduce_command(study):
 def test_the_cheapest_settings_are_the_study_rows(study):
     with open(study / "accuracy_fem.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["setting"] for r in rows] == ["reference", "h_contact_mm", "h_contact_mm", "penalty_factor",
-                                            "penalty_factor", "dt_safety"]
+    assert rows[0]["setting"] == "reference"
+    assert {r["setting"] for r in rows[1:]} == {"h_contact_mm", "penalty_factor", "dt_safety"}
     points = fem_points(rows)
     md = (study / "accuracy_report.md").read_text()
     for metric, label in (("rms_head_v_over_v0", "RMS head-velocity error / v0"), ("contact_time_error", r"\|Δt_c\|/t_c")):
@@ -42,8 +42,8 @@ def test_the_cheapest_settings_are_the_study_rows(study):
                 continue
             knob, value, wall = re.fullmatch(r"(\S+) = (\S+) \((\S+) s\)", cell).groups()
             row = next(r for r in rows if r["setting"] == knob and float(r["value"]) == pytest.approx(float(value),
-                                                                                                        rel=1e-3))
-            assert float(row["wall_s"]) == pytest.approx(float(wall), rel=1e-3)
+                                                                                                        rel=5e-3))
+            assert float(row["wall_s"]) == pytest.approx(float(wall), rel=5e-3)  # shown to 3 digits
             assert abs(float(row[metric])) <= level
             # nothing cheaper reaches the level
             assert all(float(r["wall_s"]) >= float(row["wall_s"]) for r in rows[1:] if abs(float(r[metric])) <= level)
