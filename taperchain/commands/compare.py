@@ -13,6 +13,9 @@ line naming the solver, the key and why (exit 2). The runs go into
 ``DIR/discrete`` and ``DIR/fem`` and the report beside them
 (comparisons/report.py: ``report.html``, ``report.md``, ``report.json``).
 
+Under ``mpiexec -n K`` the FEM run is shared by the ranks (the discrete one
+is repeated on each, it is cheap) and rank 0 writes.
+
 With two run folders, the RMS head-velocity difference (comparisons/head_velocity.py)
 and with ``--out`` the same report of the two.
 
@@ -159,6 +162,7 @@ def compare_scene(args) -> int:
     from taperchain import solvers
     from taperchain.model.scene import load_scene
     from taperchain.output import check_target, staged_directory
+    from taperchain.parallel import is_writer
     from taperchain.progress import Progress
 
     path = args.paths[0]
@@ -181,6 +185,10 @@ def compare_scene(args) -> int:
     out = Path(args.out) if args.out else Path(DEFAULT_OUT) / Path(path).stem
     check_target(out, kind="dir")
     v0 = args.v0_m_s or base.impact.velocity_m_s
+    if not is_writer():  # under mpiexec: every rank takes part in the (collective) FEM run; rank 0 writes
+        for kind in KINDS:
+            solvers.solve(scenes[kind], series=scenes[kind].outputs.series)
+        return 0
     with staged_directory(out) as stage:
         folders = []
         for kind in KINDS:
