@@ -34,7 +34,8 @@ COMMANDS = {
     "accuracy": ("comparisons.accuracy", "accuracy versus wall time of every solver knob"),
     "bench": ("taperchain.commands.bench", "speed benchmarks and the hard-case matrix (--hard-cases)"),
     "mesh": ("taperchain.commands.mesh", "gmsh model of a scene's chain (axisymmetric or 3-D)"),
-    "compare": ("taperchain.commands.compare", "head-particle velocity of two runs: RMS difference (seed Fig. 4.4)"),
+    "compare": ("taperchain.commands.compare", "both solvers on one scene, or two finished runs: head velocity "
+                                               "(seed Fig. 4.4), observables, costs; HTML/Markdown report"),
     "render": ("taperchain.commands.render", "offscreen pictures of a finished run: stills, montage, movie"),
 }
 #: What each subcommand's --out names (checked before the command runs); absent: no --out.

@@ -37,7 +37,10 @@ def open_run(directory: str | Path, *, warp: float = 1.0):
         frames = FieldFrames.open(fields, warp=warp)
     elif solver == "fem":
         raise SceneError("RUN_DIR", f"{directory} has no FEM fields (fields.xdmf): rerun with "
-                                    "--set 'outputs.series=[\"fields\"]' --out DIR")
+                                    "--set 'outputs.series=[\"fields\"]' --out DIR (taperchain compare: --fields)")
+    elif solver is None and (directory / "report.json").is_file():
+        runs = " or ".join(str(directory / d) for d in ("discrete", "fem") if (directory / d).is_dir())
+        raise SceneError("RUN_DIR", f"{directory} is a comparison folder; render one of its runs: {runs}")
     elif solver is None and not (directory / "positions.csv").is_file():
         raise SceneError("RUN_DIR", f"{directory} is not a run folder (no summary.json, fields.xdmf or positions.csv)")
     else:
