@@ -14,6 +14,8 @@ import numpy as np
 
 #: Colour map of every picture (perceptually uniform, readable in grey).
 CMAP = "viridis"
+#: The colour bar's place (fractions of the picture height): bottom edge, height with its tick labels.
+BAR_Y, BAR_HEIGHT = 0.02, 0.09
 #: Unit vectors (camera direction from the focal point, view up) per view; the chain axis is X.
 CAMERAS = {"side": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
            "cutaway": ((-0.25, -0.8, 0.6), (0.0, 0.0, 1.0)),
@@ -38,22 +40,39 @@ class FrameRenderer:
         self.plotter = self.pv.Plotter(off_screen=True, window_size=tuple(size))
         self.plotter.set_background("white")
         self.decorations = decorations
+        self.bar_height = max(BAR_HEIGHT, 32.0 / size[1])  # room for the tick labels in small pictures
         self._camera = None
+
+    def font_size(self, at_600px: int) -> int:
+        """Text scaled with the picture's height (the sizes read well at 600 px)."""
+        return max(7, int(round(at_600px * self.plotter.window_size[1] / 600.0)))
 
     def render(self, index: int) -> np.ndarray:
         """The frame ``index`` as an RGB image (height, width, 3) uint8."""
         p = self.plotter
+        for title in list(p.scalar_bars.keys()):  # clear_actors keeps the bar, and a kept bar is not redrawn
+            p.remove_scalar_bar(title)
         p.clear_actors()
         data = self.frames.dataset(self.pv, index, self.field, self.view)
         p.add_mesh(data, scalars="value", cmap=CMAP, clim=self.clim, nan_color="lightgrey", smooth_shading=True,
                    split_sharp_edges=True, ambient=0.3, diffuse=0.75, specular=0.1,
                    show_scalar_bar=self.decorations,
                    scalar_bar_args={"title": self.label, "color": "black", "fmt": "%.3g", "vertical": False,
-                                    "position_x": 0.25, "position_y": 0.02, "width": 0.5, "height": 0.11,
+                                    "position_x": 0.25, "position_y": BAR_Y, "width": 0.5, "height": self.bar_height,
                                     "title_font_size": 14, "label_font_size": 12})
         if self.decorations:
-            p.scalar_bar.SetTextPositionToPrecedeScalarBar()  # tick labels below the bar, title above
-            p.add_text(f"t = {self.frames.times_us[index]:.2f} µs", position="upper_left", font_size=11,
+            # VTK puts a horizontal bar's title on the side of its tick labels: labels below, the title as
+            # its own text centred above the bar
+            bar = p.scalar_bar
+            bar.SetTextPositionToPrecedeScalarBar()
+            bar.SetTitle("")
+            width, height = p.window_size
+            title = p.add_text(self.label, position=(width / 2, (BAR_Y + self.bar_height) * height + 2),
+                               font_size=self.font_size(10),
+                               color="black", name="bar title")
+            title.GetTextProperty().SetJustificationToCentered()
+            p.add_text(f"t = {self.frames.times_us[index]:.2f} µs", position="upper_left",
+                       font_size=self.font_size(11),
                        color="black", name="time")
         if self._camera is None:  # one camera for every frame, fitted to the first
             direction, up = CAMERAS[self.view]

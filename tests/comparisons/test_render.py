@@ -148,6 +148,9 @@ def test_discrete_chain_frames_by_speed_and_force(discrete_run):
         a, b = renderer.render(5), renderer.render(40)
         renderer.close()
         assert ink(a) > MIN_INK / 2 and change(a, b) > MIN_CHANGE, field
+        # the colour bar (bottom 15 % of the picture, below the chain) is the same in every frame: one range
+        bar = slice(int(0.85 * SIZE[1]), None)
+        assert ink(a[bar]) > 0.02 and np.array_equal(a[bar], b[bar]), field
 
 
 def test_montage_has_a_row_per_time(discrete_run, tmp_path):
