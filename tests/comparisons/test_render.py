@@ -257,3 +257,19 @@ def test_render_reads_a_fem_run_folder(tmp_path):
     assert len(stills) == 2
     a, b = (np.asarray(Image.open(p).convert("RGB")) for p in stills)
     assert ink(a) > MIN_INK and change(a, b) > MIN_CHANGE
+
+
+def test_render_cuts_away_a_3d_fem_run(tmp_path):
+    """A 3-D quarter model from taperchain run (the first pair of the chain, 4 µs, ≈ 10⁴ tetrahedra, ≈ 5 s)."""
+    run = tmp_path / "fem3"
+    assert main(["run", "--set", "solver.kind=fem", "--set", "chain.grains=2", "--set", 'walls.head="none"',
+                 "--set", 'walls.tail="none"', "--set", "mesh.dim=3", "--set", 'mesh.symmetry="quarter"',
+                 "--set", "mesh.h_contact_mm=0.15", "--set", "run.duration_us=4",
+                 "--set", 'outputs.series=["head_velocity","fields"]', "--set", "outputs.field_interval_us=1",
+                 "--out", str(run)]) == 0
+    assert main(["render", str(run), "--size", "240x180", "--times", "0,4", "--view", "cutaway"]) == 0
+    from PIL import Image
+
+    stills = sorted((run / "render").glob("speed_cutaway_t*.png"))
+    a, b = (np.asarray(Image.open(p).convert("RGB")) for p in stills)
+    assert ink(a) > MIN_INK and change(a, b) > MIN_CHANGE
