@@ -1,6 +1,6 @@
 """``taperchain accuracy``: error against cost for every solver knob.
 
-    taperchain accuracy [--part discrete|meshes|fem] [--quick] [--out DIR]
+    taperchain accuracy [--part discrete|fem|meshes] [--quick] [--out DIR] [--report]
 
 Question: how accurate are E_K, F_out and the energy balance for a given time
 step or tolerance, and which integrator reaches a given accuracy cheapest?
@@ -11,6 +11,8 @@ The FEM part (fem/accuracy.py) varies h_contact, the penalty factor and
 dt_safety one at a time on the seed's Fig. 4.4 chain and measures the
 head-velocity RMS error and the first contact's duration error against a
 refined reference, with each run's wall time. Parts are listed in :data:`PARTS`.
+``--report`` gathers them on one page (comparisons/accuracy_report.py: error
+against wall time for every knob, the cheapest setting for each target accuracy).
 
 Writes (through a staged directory: all files or none) ``accuracy_discrete.csv``,
 ``orders_discrete.csv``, ``verdict_discrete.csv``, ``auto_timestep.csv``,
@@ -194,12 +196,26 @@ def add_arguments(parser) -> None:
                         help="which part to run (repeatable; default: all available)")
     parser.add_argument("--quick", action="store_true", help="short ladders and a cheaper reference (a smoke run)")
     parser.add_argument("--out", metavar="DIR", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    parser.add_argument("--report", action="store_true",
+                        help="also accuracy_report.html/.md: every knob's error against wall time on one page, "
+                             "and the cheapest setting for each target accuracy")
 
 
 def main(args) -> int:
+    import shlex
+
     parts = args.part or list(PARTS)
+    texts = {}
     with staged_directory(args.out) as stage:
         for part in parts:
-            print(PARTS[part](stage, quick=args.quick), end="")
-    print(f"taperchain accuracy: wrote {args.out}")
+            texts[part] = PARTS[part](stage, quick=args.quick)
+            print(texts[part], end="")
+        if args.report:
+            from .accuracy_report import gather, write_report
+
+            argv = ["taperchain", "accuracy"] + [a for p in (args.part or []) for a in ("--part", p)]
+            argv += (["--quick"] if args.quick else []) + ["--out", str(args.out), "--report"]
+            write_report(stage, gather(stage), command=shlex.join(argv), texts=texts)
+    print(f"taperchain accuracy: wrote {args.out}" + (f" (report: {Path(args.out) / 'accuracy_report.html'})"
+                                                      if args.report else ""))
     return 0
