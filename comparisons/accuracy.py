@@ -40,6 +40,13 @@ def _write_rows(path: Path, rows: list[dict], columns: list[str]) -> None:
             writer.writerow(["" if row.get(c) is None else row.get(c) for c in columns])
 
 
+def _report(path: Path, lines: list[str]) -> str:
+    """Write the report ``lines`` to ``path``; returns its text."""
+    text = "\n".join(lines) + "\n"
+    atomic_write_text(path, text)
+    return text
+
+
 def _fmt(x, spec=".2e") -> str:
     return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
 
@@ -99,9 +106,7 @@ def discrete_part(stage: Path, *, quick: bool) -> str:
             verdict = "ok" if a["difference"] <= A.AUTO_TIMESTEP_TOLERANCE else \
                 f"FAILS: needs fraction ≤ {a['fraction_needed']:.3g} (1/{1 / a['fraction_needed']:.0f})"
             lines.append(f"- {a['scene']}: dt {a['dt_us']:.4g} µs, |ΔE_K| = {a['difference']:.2e}: {verdict}")
-    text = "\n".join(lines) + "\n"
-    atomic_write_text(stage / "accuracy_discrete.txt", text)
-    return text
+    return _report(stage / "accuracy_discrete.txt", lines)
 
 
 def meshes_part(stage: Path, *, quick: bool) -> str:
@@ -123,9 +128,7 @@ def meshes_part(stage: Path, *, quick: bool) -> str:
     for r in rows:
         lines.append(f"| {r['contact_scale']:g} | {r['bulk_scale']:g} | {r['cells']} | {r['volume_error_max']:.2e} | "
                      f"{r['across_min']:.1f} | {r['mesh_s']:.2f} |")
-    text = "\n".join(lines) + "\n"
-    atomic_write_text(stage / "accuracy_meshes.txt", text)
-    return text
+    return _report(stage / "accuracy_meshes.txt", lines)
 
 
 def fem_part(stage: Path, *, quick: bool) -> str:
@@ -154,9 +157,7 @@ def fem_part(stage: Path, *, quick: bool) -> str:
     for r in rows:
         lines.append(f"| {r['setting']} | {r['value']:g} | {_fmt(r['rms_head_v_over_v0'])} | "
                      f"{_fmt(r['contact_time_error'], '+.2e')} | {r['wall_s']:.2f} | {r['cells']} | {r['dt_us']:.3g} |")
-    text = "\n".join(lines) + "\n"
-    atomic_write_text(stage / "accuracy_fem.txt", text)
-    return text
+    return _report(stage / "accuracy_fem.txt", lines)
 
 
 def _plot_fem(rows: list, path: Path) -> None:
