@@ -278,10 +278,15 @@ def MPI_IN_PLACE():
 
 
 def _hertz_overlap(problem, site) -> float:
-    """Hertz δ_max of a contact at its hard-sphere closing speed (the approaching sphere's cascade
-    speed, :func:`taperchain.model.chain.cascade_speeds`, an upper bound; v0 at the head wall), mm."""
+    """Hertz δ_max of a contact at the larger of the impact speed v0 and the approaching sphere's
+    hard-sphere cascade speed (:func:`taperchain.model.chain.cascade_speeds`), mm.
+
+    The cascade grows along a simple tapered chain (v0 alone made the 10-grain default stop on
+    its last pair); in a decorated chain it collapses after each interstitial grain, below the
+    speed the large grains really reach by repeated collisions, hence the larger of the two.
+    """
     speeds = cascade_speeds(problem.masses_mg, problem.velocity_mm_us)
-    v = problem.velocity_mm_us if site.left < 0 else float(speeds[site.left])
+    v = problem.velocity_mm_us if site.left < 0 else max(problem.velocity_mm_us, float(speeds[site.left]))
     if site.kind == "pair":
         return sphere_pair(problem.material, problem.radii_mm[site.left], problem.radii_mm[site.right], v).delta_max_mm
     radius = problem.radii_mm[site.right if site.left < 0 else site.left]

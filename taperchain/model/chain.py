@@ -107,8 +107,9 @@ def cascade_speeds(masses_mg, speed_mm_us: float) -> np.ndarray:
     """Hard-sphere grain speeds along the chain, v_{i+1} = 2 m_i/(m_i + m_{i+1})·v_i (seed §2.2, the
     hard-sphere approximation: each collision an elastic two-body one with the next grain at rest).
 
-    An upper bound of each grain's speed in a Hertz chain, so of each contact's closing speed
-    (contact i–i+1 closes at most at v_i): what time steps and contact-size estimates use. mm/µs.
+    In a simple tapered chain it bounds each grain's speed from above (contact i–i+1 closes at
+    most at v_i); in a decorated chain it collapses after each interstitial grain, below what the
+    large grains reach by repeated collisions. Time steps use its maximum; mm/µs.
     """
     m = np.asarray(masses_mg, dtype=float)
     gains = 2.0 * m[:-1] / (m[:-1] + m[1:])
