@@ -24,6 +24,7 @@ WALL_KINDS = ("elastic", "rigid", "none")
 SYMMETRIES = ("full", "half", "quarter")
 #: How the far faces of an elastic wall block are treated (:mod:`fem.constraints`).
 WALL_FAR_KINDS = ("absorbing", "fixed", "free")
+PLASTICITY_KINDS = ("none", "linear", "johnson-cook")
 MODEL_FRACTION = {"full": 1.0, "half": 0.5, "quarter": 0.25}
 
 
@@ -49,6 +50,10 @@ class FemProblem:
         wall_size_mm : elastic wall block depth and half-width (None: 2R of the touching sphere).
         wall_far : far faces of elastic wall blocks: "absorbing" (dashpots), "fixed" or "free".
         max_elements : refuse meshes estimated larger.
+    Plasticity (:mod:`fem.plasticity`, :mod:`fem.flow_stress`; every deformable body, walls included)
+        plasticity : "none" (elastic: the elastic code path, no point state) | "linear"
+            (σ_y0 = material.initial_yield_GPa, H = material.hardening_GPa) | "johnson-cook".
+        rate : the Johnson–Cook strain-rate term (C, ε̇_0); needs plasticity = "johnson-cook".
     Time stepping and contact
         dt_safety : time step = dt_safety × the estimated stable step (:mod:`fem.timestep`).
         timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
@@ -80,6 +85,8 @@ class FemProblem:
     wall_size_mm: float | None = None
     wall_far: str = "fixed"
     max_elements: int = 5_000_000
+    plasticity: str = "none"
+    rate: bool = False
     dt_safety: float = 0.9
     timestep_us: float | None = None
     penalty_factor: float = 5.0
@@ -106,6 +113,16 @@ class FemProblem:
         _check(self.dim == 3 or self.symmetry == "full", "symmetry", "only for dim = 3 (2-D is axisymmetric)", self.symmetry)
         _check(self.degree == 1, "degree", "1 (P2 needs a lumping with positive vertex masses: not implemented)", self.degree)
         _check(self.wall_far in WALL_FAR_KINDS, "wall_far", f"one of {WALL_FAR_KINDS}", self.wall_far)
+        _check(self.plasticity in PLASTICITY_KINDS, "plasticity", f"one of {PLASTICITY_KINDS}", self.plasticity)
+        _check(not self.rate or self.plasticity == "johnson-cook", "rate", 'only with plasticity = "johnson-cook"',
+               self.rate)
+        if self.plasticity != "none":
+            from .flow_stress import flow_law
+
+            try:
+                flow_law(m, self.plasticity, rate=self.rate)
+            except ValueError as exc:
+                raise ValueError(f"FemProblem.material: {exc}") from None
         _check(self.velocity_m_s > 0, "velocity_m_s", "> 0", self.velocity_m_s)
         _check(0 < self.dt_safety <= 1, "dt_safety", "in (0, 1]", self.dt_safety)
         _check(self.penalty_factor > 0, "penalty_factor", "> 0", self.penalty_factor)

@@ -23,13 +23,16 @@ class FemResult:
     sphere_ke_trans_J, sphere_strain_J, sphere_vibration_J (n, N); contact_force_kN
     (penalty sum at the sample step), contact_force_smooth_kN (impulse rate over
     force_window_us), contact_impulse_kN_us, penetration_mm (n, n_contacts);
-    kinetic_J, strain_J, contact_J, absorbed_J, total_J, momentum_mg_mm_us (n,).
+    kinetic_J, strain_J, contact_J, absorbed_J, total_J, momentum_mg_mm_us (n,); with plasticity
+    also plastic_work_J, max_plastic_strain (n,), sphere_plastic_work_J (n, N), wall_plastic_work_J (n, 2)
+    (strain_J is then the stored elastic energy; total_J includes the plastic work).
     contacts : (n_contacts,) (left, right, kind) of the resolved contacts.
     Scalars: E_K, t_peak_us (first peak of the tail's translational KE / KE_in),
     F_out_kN, t_F_out_us (first peak of the smoothed tail-wall force), KE_in_J (the head sphere's
     initial kinetic energy with the mesh's masses), first_contact_us ((closed, opened) per contact),
     energy_error, momentum_error (free ends only), steps, dt_us, stable_dt_us,
-    elements, dofs, kernel_s (time in the step loop), wall_s (whole run).
+    elements, dofs, kernel_s (time in the step loop), wall_s (whole run); plastic_work_J and
+    max_plastic_strain (end of the run; None without plasticity).
     """
 
     problem: FemProblem
@@ -53,6 +56,8 @@ class FemResult:
     wall_s: float = 0.0
     max_penetration_fraction: float | None = None
     interrupted: bool = False
+    plastic_work_J: float | None = None
+    max_plastic_strain: float | None = None
     warnings: list = field(default_factory=list)
 
     @property
@@ -80,7 +85,8 @@ class FemResult:
         keys = ("E_K", "t_peak_us", "F_out_kN", "t_F_out_us", "KE_in_J", "energy_error", "momentum_error", "steps",
                 "dt_us", "stable_dt_us", "elements", "dofs", "nodes", "kernel_s", "wall_s", "max_penetration_fraction",
                 "interrupted")
-        return {k: getattr(self, k) for k in keys} | {"warnings": list(self.warnings)}
+        plastic = {k: getattr(self, k) for k in ("plastic_work_J", "max_plastic_strain") if getattr(self, k) is not None}
+        return {k: getattr(self, k) for k in keys} | plastic | {"warnings": list(self.warnings)}
 
 
 def contact_duration(t_us: np.ndarray, force: np.ndarray, *, fraction: float = 1e-3) -> float | None:
@@ -121,6 +127,10 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
     contact_J = np.array(rows["energy"]) / frac
     absorbed = np.array(rows["absorbed"]) / frac
     total = ke.sum(axis=1) + strain.sum(axis=1) + contact_J + absorbed
+    plastic = None
+    if "plastic_work" in rows:  # plasticity on: the account includes the plastic work
+        plastic = np.array(rows["plastic_work"]).reshape(len(t), model.n_bodies) / frac
+        total = total + plastic.sum(axis=1)
     series = {
         "t_us": t,
         "head_v_m_s": 1000.0 * velocity[:, 0],
@@ -142,6 +152,9 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
         "total_J": total,
         "momentum_mg_mm_us": momentum.sum(axis=1),
     }
+    if plastic is not None:
+        series |= {"plastic_work_J": plastic.sum(axis=1), "sphere_plastic_work_J": plastic[:, :n],
+                   "wall_plastic_work_J": plastic[:, n:], "max_plastic_strain": np.array(rows["max_plastic_strain"])}
     contacts = tuple((c.left, c.right, c.kind) for c in model.contact.contacts) if model.contact is not None else ()
     it = model.integrator
     first = tuple(zip(it.first_on_us.tolist(), it.first_off_us.tolist()))
@@ -151,6 +164,9 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
                        kernel_s=model.integrator.kernel_s, wall_s=wall_s, interrupted=interrupted)
     if len(t) == 0:
         return result
+    if plastic is not None:
+        result.plastic_work_J = float(series["plastic_work_J"][-1])
+        result.max_plastic_strain = float(series["max_plastic_strain"][-1])
     result.energy_error = energy_error(total, total[0])
     if p.head_wall == "none" and p.tail_wall == "none":
         p0 = momentum[0, 0]

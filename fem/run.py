@@ -70,6 +70,16 @@ class FemModel:
             self.contact = None
         self.step = stable_step(layout, problem.material, self.mass, self.contact, comm)
         self.dt = choose_step(problem, self.step)
+        imap = fm.mesh.topology.index_map(fm.dim)
+        self.plastic = None  # the elastic path keeps no point state
+        if problem.plasticity != "none":
+            from .flow_stress import flow_law
+            from .plasticity import PlasticForce
+
+            law = flow_law(problem.material, problem.plasticity, rate=problem.rate)
+            self.plastic = PlasticForce(self.internal, layout, imap.size_local, problem.material, law, dt_us=self.dt,
+                                        axisymmetric=fm.axisymmetric)
+            self.internal = self.plastic
         self.u_fn = fem.Function(layout.V, name="displacement_mm")
         self.v_fn = fem.Function(layout.V, name="velocity_mm_us")
         v0 = np.zeros(layout.n_owned * bs)
@@ -84,11 +94,31 @@ class FemModel:
                                             contact=self.contact, dashpots=dashpots, dt_us=self.dt, bs=bs,
                                             penetration_limit_mm=limits, open_hold_us=problem.force_window_us)
         self.n_bodies = problem.spheres + 2
-        imap = fm.mesh.topology.index_map(fm.dim)
         self.n_cells_owned = imap.size_local
         self.elements = imap.size_global
         self.nodes = layout.V.dofmap.index_map.size_global
         self.dofs = self.nodes * bs
+
+
+    def plastic_fields(self) -> list:
+        """DG0 Functions of ε̄_p and the von Mises stress (GPa), cell averages; [] without plasticity."""
+        if self.plastic is None:
+            return []
+        from dolfinx import fem
+
+        W = fem.functionspace(self.fem_mesh.mesh, ("DG", 0))
+        self._plastic_fns = [fem.Function(W, name="equivalent_plastic_strain"), fem.Function(W, name="von_mises_GPa")]
+        return list(self._plastic_fns)
+
+    def update_plastic_fields(self) -> None:
+        if self.plastic is None or not hasattr(self, "_plastic_fns"):
+            return
+        values = self.plastic.cell_fields(self.integrator.u)
+        n = len(values[0])
+        for fn, value in zip(self._plastic_fns, values):
+            dofs = fn.function_space.dofmap.list[:n, 0]
+            fn.x.array[dofs] = value
+            fn.x.scatter_forward()
 
 
 class _Recorder:
@@ -97,6 +127,8 @@ class _Recorder:
     def __init__(self, model: FemModel):
         self.model = model
         self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "absorbed")}
+        if model.plastic is not None:
+            self.rows |= {"plastic_work": [], "max_plastic_strain": []}
 
     def sample(self) -> None:
         m = self.model
@@ -125,6 +157,9 @@ class _Recorder:
         self.rows["energy"].append(c.stats[:, STAT_ENERGY].sum() if c is not None else 0.0)
         self.rows["penetration"].append(c.stats[:, STAT_PENETRATION].copy() if c is not None else np.zeros(0))
         self.rows["absorbed"].append(m.comm.allreduce(it.absorbed_J, op=MPI.SUM))
+        if m.plastic is not None:
+            self.rows["plastic_work"].append(m.comm.allreduce(m.plastic.plastic_work_by_body(m.n_bodies), op=MPI.SUM))
+            self.rows["max_plastic_strain"].append(m.comm.allreduce(m.plastic.max_plastic_strain(), op=MPI.MAX))
 
 
 def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
@@ -149,7 +184,7 @@ def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
     writer = None
     if problem.field_interval_us is not None:
         field_every = max(1, int(round(problem.field_interval_us / model.dt)))
-        writer = FieldWriter(comm, problem.field_dir, [model.u_fn, model.v_fn])
+        writer = FieldWriter(comm, problem.field_dir, [model.u_fn, model.v_fn] + model.plastic_fields())
     interrupted = False
     try:
         recorder.sample()
@@ -184,4 +219,5 @@ def _write_fields(model, writer, t_us):
     n = model.layout.n_owned * bs
     model.v_fn.x.array[:n] = model.integrator.v
     model.v_fn.x.scatter_forward()
+    model.update_plastic_fields()
     writer.write(t_us)

@@ -1,0 +1,420 @@
+"""Small-strain J2 (von Mises) plasticity with radial return at the quadrature points.
+
+Additive split and stress (isotropic, plastic flow is deviatoric, tr ε_p = 0)::
+
+    ε = B·u,   σ = C:(ε − ε_p) = 2μ(e − ε_p) + K tr(ε) I,   e = dev ε
+    q = √(3/2 s:s) ≤ σ_y(ε̄_p, ε̇_p)                         (von Mises yield)
+
+Radial return (backward Euler, Simo & Hughes, *Computational Inelasticity*,
+1998, Box 3.2; Wilkins 1964 for the explicit-dynamics form): with the trial
+deviator s* = 2μ(e_{n+1} − ε_p,n) and q* = √(3/2 s*:s*), if q* > σ_y(ε̄_p,n)
+solve for the increment Δε̄ of equivalent plastic strain
+
+    g(Δε̄) = q* − 3μ Δε̄ − σ_y(ε̄_p,n + Δε̄, Δε̄/Δt) = 0
+
+(linear hardening: Δε̄ = (q* − σ_y,n)/(3μ + H) in closed form; Johnson–Cook:
+safeguarded Newton on the bracket [0, (q* − σ_y,n)/(3μ)]), then
+
+    ε_p ← ε_p + (3/2) Δε̄ s*/q*,   s = (1 − 3μΔε̄/q*) s*,   ε̄_p ← ε̄_p + Δε̄.
+
+Internal force. With K the elastic stiffness (:mod:`fem.elastic`, assembled once
+by dolfinx with the same degree-2 quadrature)::
+
+    f_int = Σ_q Bᵀ σ w_q = K u − Σ_q Bᵀ (2μ ε_p) w_q
+
+so the plastic model is the elastic mat-vec plus a correction from the points
+that carry plastic strain: a point that never yields costs one strain evaluation
+and one comparison, and a problem that never yields gives K·u bit for bit.
+w_q = 2π r_q |det J| ω_q (axisymmetric, P1 triangles, the 3-point degree-2 rule of
+basix, strain with the hoop term ε_θθ = u_r/r) or the cell volume (3-D P1
+tetrahedra: the strain is constant, one point is exact).
+
+Energy account (per quadrature point)::
+
+    ψ = ½ (ε − ε_p):C:(ε − ε_p) = ½ ε:C:ε − 2μ e:ε_p + μ ε_p:ε_p
+    W_p += σ_y,n+1 Δε̄ w_q            (= s_{n+1}:Δε_p w_q, the backward-Euler plastic work)
+
+Only the rank's own cells are integrated (the ghost rows of f are sent to their
+owners by the reverse scatter of :class:`fem.elastic.ElasticForce`), so a
+parallel run does the same per-cell arithmetic as the serial one.
+
+Arrays: tensors at a point in components (rr, zz, θθ, rz) in 2-D and
+(xx, yy, zz, xy, yz, xz) in 3-D, shear as the tensor component (not γ).
+State: eps_p (n_cells, n_q, n_comp), ebar (n_cells, n_q), plastic (n_cells,) uint8,
+work (n_cells,) J. Units: mm, GPa, kN, J.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .flow_stress import LINEAR, FlowLaw, flow_stress
+
+#: Newton iterations and relative tolerance of the Johnson–Cook return.
+MAX_ITERATIONS = 60
+TOLERANCE = 1e-13
+
+
+@numba.njit(cache=True, nogil=True)
+def plastic_increment(q_trial, ebar, mu, code, params, dt):
+    """Δε̄ ≥ 0 solving g(Δε̄) = q* − 3μΔε̄ − σ_y(ε̄ + Δε̄, Δε̄/Δt) = 0 (0 when q* ≤ σ_y(ε̄)).
+
+    Returns (Δε̄, σ_y at the end of the step)."""
+    sy0, _ = flow_stress(code, params, ebar, 0.0, dt)
+    if q_trial <= sy0:
+        return 0.0, sy0
+    if code == LINEAR:
+        d = (q_trial - sy0) / (3.0 * mu + params[1])
+        return d, sy0 + params[1] * d
+    lo, hi = 0.0, (q_trial - sy0) / (3.0 * mu)  # g(0) > 0, g(hi) = σ_y(ε̄) − σ_y(ε̄ + hi) ≤ 0
+    x = hi
+    for _ in range(MAX_ITERATIONS):
+        sy, dsy = flow_stress(code, params, ebar, x, dt)
+        g = q_trial - 3.0 * mu * x - sy
+        if g > 0.0:
+            lo = x
+        else:
+            hi = x
+        if abs(g) <= TOLERANCE * q_trial or hi - lo <= TOLERANCE * hi:
+            return x, sy
+        step = x + g / (3.0 * mu + dsy)
+        x = step if lo < step < hi else 0.5 * (lo + hi)
+    sy, _ = flow_stress(code, params, ebar, x, dt)
+    return x, sy
+
+
+@numba.njit(cache=True, nogil=True)
+def return_map(s, eps_p, k, ebar, mu, code, params, dt):
+    """Radial return of the trial deviator ``s`` (n_comp,) against ε_p = eps_p[k] (updated in place).
+
+    ``s`` is turned into the final deviator. Tensor components: the last ones
+    after the three normal ones are shears (counted twice in s:s). Returns
+    (Δε̄, σ_y at the end)."""
+    nc = s.shape[0]
+    ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2]
+    for c in range(3, nc):
+        ss += 2.0 * s[c] * s[c]
+    q = math.sqrt(1.5 * ss)
+    d, sy = plastic_increment(q, ebar, mu, code, params, dt)
+    if d > 0.0:
+        flow = 1.5 * d / q
+        shrink = 1.0 - 3.0 * mu * d / q
+        for c in range(nc):
+            eps_p[k, c] += flow * s[c]
+            s[c] *= shrink
+    return d, sy
+
+
+@numba.njit(cache=True, nogil=True)
+def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, plastic, work,
+                        mu, elastic_limit_sq, code, params, dt, f):
+    """One step of the 2-D axisymmetric plastic correction over the cells (rank's own cells).
+
+    u : (n_local·2,) displacement (ghosts current); cells (n, 3) local nodes;
+    grad (n, 3, 2) ∂N_i/∂(r, z); inv_r, weight (n, 3) 1/r_q and w_q = 2π r_q |det J| ω_q;
+    shape (3, 3) N_i at the points. f (n_local·2,) holds K·u and receives −Σ Bᵀ(2μ ε_p)w.
+    ``elastic_limit_sq`` = σ_y0²/(6μ²): a point without plastic strain stays elastic while
+    |dev ε|² ≤ it. Returns the number of points that yielded this step.
+    """
+    yielded = 0
+    s = np.empty(4)
+    for c in range(cells.shape[0]):
+        n0, n1, n2 = cells[c, 0], cells[c, 1], cells[c, 2]
+        ur0, uz0 = u[2 * n0], u[2 * n0 + 1]
+        ur1, uz1 = u[2 * n1], u[2 * n1 + 1]
+        ur2, uz2 = u[2 * n2], u[2 * n2 + 1]
+        g = grad[c]
+        err = g[0, 0] * ur0 + g[1, 0] * ur1 + g[2, 0] * ur2
+        ezz = g[0, 1] * uz0 + g[1, 1] * uz1 + g[2, 1] * uz2
+        erz = 0.5 * (g[0, 1] * ur0 + g[1, 1] * ur1 + g[2, 1] * ur2 + g[0, 0] * uz0 + g[1, 0] * uz1 + g[2, 0] * uz2)
+        for q in range(3):
+            ett = (shape[q, 0] * ur0 + shape[q, 1] * ur1 + shape[q, 2] * ur2) * inv_r[c, q]
+            mean = (err + ezz + ett) / 3.0
+            e0, e1, e2 = err - mean, ezz - mean, ett - mean
+            if plastic[c] == 0:
+                if e0 * e0 + e1 * e1 + e2 * e2 + 2.0 * erz * erz <= elastic_limit_sq:
+                    continue
+            p = eps_p[c, q]
+            s[0] = 2.0 * mu * (e0 - p[0])
+            s[1] = 2.0 * mu * (e1 - p[1])
+            s[2] = 2.0 * mu * (e2 - p[2])
+            s[3] = 2.0 * mu * (erz - p[3])
+            d, sy = return_map(s, eps_p[c], q, ebar[c, q], mu, code, params, dt)
+            if d > 0.0:
+                ebar[c, q] += d
+                work[c] += sy * d * weight[c, q]
+                plastic[c] = 1
+                yielded += 1
+        if plastic[c] == 0:
+            continue
+        for q in range(3):
+            p = eps_p[c, q]
+            if p[0] == 0.0 and p[1] == 0.0 and p[2] == 0.0 and p[3] == 0.0:
+                continue
+            a = 2.0 * mu * weight[c, q]
+            for i in range(3):
+                n = cells[c, i]
+                f[2 * n] -= a * (g[i, 0] * p[0] + shape[q, i] * inv_r[c, q] * p[2] + g[i, 1] * p[3])
+                f[2 * n + 1] -= a * (g[i, 1] * p[1] + g[i, 0] * p[3])
+    return yielded
+
+
+@numba.njit(cache=True, nogil=True)
+def solid_update(u, cells, grad, volume, eps_p, ebar, plastic, work, mu, elastic_limit_sq, code, params, dt, f):
+    """The 3-D counterpart of :func:`axisymmetric_update`: P1 tetrahedra, one point per cell.
+
+    grad (n, 4, 3) ∂N_i/∂x; volume (n,); eps_p (n, 1, 6) in (xx, yy, zz, xy, yz, xz)."""
+    yielded = 0
+    s = np.empty(6)
+    eps = np.empty(6)
+    for c in range(cells.shape[0]):
+        g = grad[c]
+        for k in range(6):
+            eps[k] = 0.0
+        for i in range(4):
+            n = cells[c, i]
+            ux, uy, uz = u[3 * n], u[3 * n + 1], u[3 * n + 2]
+            eps[0] += g[i, 0] * ux
+            eps[1] += g[i, 1] * uy
+            eps[2] += g[i, 2] * uz
+            eps[3] += 0.5 * (g[i, 1] * ux + g[i, 0] * uy)
+            eps[4] += 0.5 * (g[i, 2] * uy + g[i, 1] * uz)
+            eps[5] += 0.5 * (g[i, 2] * ux + g[i, 0] * uz)
+        mean = (eps[0] + eps[1] + eps[2]) / 3.0
+        for k in range(3):
+            eps[k] -= mean
+        if plastic[c] == 0:
+            norm = eps[0] ** 2 + eps[1] ** 2 + eps[2] ** 2 + 2.0 * (eps[3] ** 2 + eps[4] ** 2 + eps[5] ** 2)
+            if norm <= elastic_limit_sq:
+                continue
+        p = eps_p[c, 0]
+        for k in range(6):
+            s[k] = 2.0 * mu * (eps[k] - p[k])
+        d, sy = return_map(s, eps_p[c], 0, ebar[c, 0], mu, code, params, dt)
+        if d > 0.0:
+            ebar[c, 0] += d
+            work[c] += sy * d * volume[c]
+            plastic[c] = 1
+            yielded += 1
+        if plastic[c] == 0:
+            continue
+        a = 2.0 * mu * volume[c]
+        for i in range(4):
+            n = cells[c, i]
+            f[3 * n] -= a * (g[i, 0] * p[0] + g[i, 1] * p[3] + g[i, 2] * p[5])
+            f[3 * n + 1] -= a * (g[i, 1] * p[1] + g[i, 0] * p[3] + g[i, 2] * p[4])
+            f[3 * n + 2] -= a * (g[i, 2] * p[2] + g[i, 1] * p[4] + g[i, 0] * p[5])
+    return yielded
+
+
+@numba.njit(cache=True, nogil=True)
+def point_strain(u, cells, grad, inv_r, shape, c, q, bs, out):
+    """Total strain ε (n_comp,) of cell c at point q (axisymmetric when bs = 2), no state."""
+    if bs == 2:
+        out[0] = 0.0
+        out[1] = 0.0
+        out[2] = 0.0
+        out[3] = 0.0
+        for i in range(3):
+            n = cells[c, i]
+            ur, uz = u[2 * n], u[2 * n + 1]
+            out[0] += grad[c, i, 0] * ur
+            out[1] += grad[c, i, 1] * uz
+            out[2] += shape[q, i] * ur * inv_r[c, q]
+            out[3] += 0.5 * (grad[c, i, 1] * ur + grad[c, i, 0] * uz)
+    else:
+        for k in range(6):
+            out[k] = 0.0
+        for i in range(4):
+            n = cells[c, i]
+            ux, uy, uz = u[3 * n], u[3 * n + 1], u[3 * n + 2]
+            out[0] += grad[c, i, 0] * ux
+            out[1] += grad[c, i, 1] * uy
+            out[2] += grad[c, i, 2] * uz
+            out[3] += 0.5 * (grad[c, i, 1] * ux + grad[c, i, 0] * uy)
+            out[4] += 0.5 * (grad[c, i, 2] * uy + grad[c, i, 1] * uz)
+            out[5] += 0.5 * (grad[c, i, 2] * ux + grad[c, i, 0] * uz)
+
+
+@numba.njit(cache=True, nogil=True)
+def stored_energy_correction(u, cells, grad, inv_r, weight, shape, eps_p, plastic, mu, bs, node_energy):
+    """node_energy[node] += ψ − ½ε:C:ε = (−2μ e:ε_p + μ ε_p:ε_p)·w of each plastic cell, split
+    equally between the cell's nodes (J). Points: weight (n, n_q)."""
+    nc = eps_p.shape[2]
+    eps = np.empty(nc)
+    nodes = cells.shape[1]
+    for c in range(cells.shape[0]):
+        if plastic[c] == 0:
+            continue
+        total = 0.0
+        for q in range(eps_p.shape[1]):
+            point_strain(u, cells, grad, inv_r, shape, c, q, bs, eps)
+            p = eps_p[c, q]
+            dot = eps[0] * p[0] + eps[1] * p[1] + eps[2] * p[2]  # e:ε_p = ε:ε_p (tr ε_p = 0)
+            pp = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
+            for k in range(3, nc):
+                dot += 2.0 * eps[k] * p[k]
+                pp += 2.0 * p[k] * p[k]
+            total += (-2.0 * mu * dot + mu * pp) * weight[c, q]
+        for i in range(nodes):
+            node_energy[cells[c, i]] += total / nodes
+
+
+@numba.njit(cache=True, nogil=True)
+def cell_fields(u, cells, grad, inv_r, shape, eps_p, ebar, mu, bs, ebar_out, mises_out):
+    """Cell averages over the points of ε̄_p and the von Mises stress q = √(3/2 s:s) (GPa)."""
+    nq, nc = eps_p.shape[1], eps_p.shape[2]
+    eps = np.empty(nc)
+    for c in range(cells.shape[0]):
+        e_sum, q_sum = 0.0, 0.0
+        for q in range(nq):
+            point_strain(u, cells, grad, inv_r, shape, c, q, bs, eps)
+            mean = (eps[0] + eps[1] + eps[2]) / 3.0
+            p = eps_p[c, q]
+            ss = 0.0
+            for k in range(nc):
+                s = 2.0 * mu * (eps[k] - (mean if k < 3 else 0.0) - p[k])
+                ss += s * s if k < 3 else 2.0 * s * s
+            q_sum += math.sqrt(1.5 * ss)
+            e_sum += ebar[c, q]
+        ebar_out[c] = e_sum / nq
+        mises_out[c] = q_sum / nq
+
+
+@dataclass(frozen=True)
+class PointGeometry:
+    """Precomputed element operators of the rank's own cells (see module docstring).
+
+    cells (n, nodes) local nodes; grad (n, nodes, bs) ∂N_i/∂x (constant in P1 cells);
+    inv_r (n, n_q) 1/r at the points (2-D; ones in 3-D); weight (n, n_q) w_q (mm³, the
+    2π r ring included); shape (n_q, nodes) N_i at the points.
+    """
+
+    cells: np.ndarray
+    grad: np.ndarray
+    inv_r: np.ndarray
+    weight: np.ndarray
+    shape: np.ndarray
+
+    @property
+    def points(self) -> int:
+        return self.weight.shape[1]
+
+
+def point_geometry(coords: np.ndarray, cells: np.ndarray, *, axisymmetric: bool) -> PointGeometry:
+    """Gradients, weights and 1/r of P1 cells (coords (n_local, bs) mm, cells (n, bs + 1) local nodes)."""
+    cells = np.ascontiguousarray(cells, dtype=np.int32)
+    p = coords[cells]  # (n, nodes, bs)
+    J = np.transpose(p[:, 1:, :] - p[:, :1, :], (0, 2, 1))  # (n, bs, bs): columns x_i − x_0
+    det = np.linalg.det(J)
+    inv = np.linalg.inv(J)  # rows: ∂ξ_k/∂x
+    bs = coords.shape[1]
+    dref = np.vstack([-np.ones(bs), np.eye(bs)])  # (nodes, bs) ∂N_i/∂ξ_k
+    grad = np.einsum("ik,nkx->nix", dref, inv)
+    if axisymmetric:
+        import basix
+
+        points, omega = basix.make_quadrature(basix.CellType.triangle, 2)  # dolfinx's degree-2 rule
+        shape = np.column_stack([1.0 - points[:, 0] - points[:, 1], points[:, 0], points[:, 1]])
+        r = np.einsum("qi,ni->nq", shape, p[:, :, 0])
+        weight = 2.0 * np.pi * r * np.abs(det)[:, None] * omega[None, :]
+        inv_r = 1.0 / r
+    else:
+        shape = np.full((1, 4), 0.25)
+        weight = (np.abs(det) / 6.0)[:, None]
+        inv_r = np.ones_like(weight)
+    return PointGeometry(cells, np.ascontiguousarray(grad), np.ascontiguousarray(inv_r),
+                         np.ascontiguousarray(weight), np.ascontiguousarray(shape))
+
+
+class PlasticForce:
+    """f_int of the J2 model (an :class:`fem.internal_force.InternalForce`), built on the elastic one.
+
+    elastic : the :class:`fem.elastic.ElasticForce` (its K, vector and ghost exchange);
+    layout : :class:`fem.layout.NodeLayout`; n_cells : the rank's own cells (first in cell order);
+    law : :class:`fem.flow_stress.FlowLaw`; dt_us : the time step (for the plastic rate).
+    After :meth:`force` the state is the state at that u (a second call at the same u changes nothing).
+    """
+
+    def __init__(self, elastic, layout, n_cells: int, material, law: FlowLaw, *, dt_us: float, axisymmetric: bool):
+        self.elastic = elastic
+        self.layout = layout
+        self.bs = layout.bs
+        self.geometry = point_geometry(layout.coords, layout.cell_nodes[:n_cells], axisymmetric=axisymmetric)
+        self.axisymmetric = axisymmetric
+        self.law = law
+        self.mu = material.shear_GPa
+        self.dt = float(dt_us)
+        self.elastic_limit_sq = law.initial_yield_GPa**2 / (6.0 * self.mu**2)
+        n, nq = self.geometry.weight.shape
+        self.eps_p = np.zeros((n, nq, 4 if axisymmetric else 6))
+        self.ebar = np.zeros((n, nq))
+        self.plastic = np.zeros(n, dtype=np.uint8)
+        self.work = np.zeros(n)
+        self.yielded_points = 0  # points that yielded in the last step
+        self.cell_body = layout.body[self.geometry.cells[:, 0]] if n else np.zeros(0, np.int32)
+        self.n_owned = elastic.n_owned
+        self._node_energy = None
+
+    def _correct(self, u, f):
+        g = self.geometry
+        if self.axisymmetric:
+            self.yielded_points = axisymmetric_update(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, self.eps_p,
+                                                      self.ebar, self.plastic, self.work, self.mu,
+                                                      self.elastic_limit_sq, self.law.code, self.law.params, self.dt, f)
+        else:
+            self.yielded_points = solid_update(u, g.cells, g.grad, g.weight[:, 0], self.eps_p, self.ebar, self.plastic,
+                                               self.work, self.mu, self.elastic_limit_sq, self.law.code,
+                                               self.law.params, self.dt, f)
+
+    def force(self, u: np.ndarray, out: np.ndarray) -> None:
+        e = self.elastic
+        if not e.parallel:
+            e.stiffness.matvec(u, out)
+            self._correct(u, out)
+            return
+        f = e._vector
+        e.stiffness.matvec(u, f.array)
+        self._correct(u, f.array)
+        f.scatter_reverse(e._add)
+        out[:] = f.array[: len(out)]
+
+    def energy(self, u: np.ndarray) -> np.ndarray:
+        """(n_owned,) stored elastic energy ψ per node (J): ½u·Ku plus the plastic cells' correction."""
+        out = self.elastic.energy(u)
+        node = np.zeros(self.layout.n_local)
+        if np.any(self.plastic):
+            g = self.geometry
+            stored_energy_correction(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, self.eps_p, self.plastic,
+                                     self.mu, self.bs, node)
+        out += self._reverse_sum(node) if self.elastic.parallel else node[: self.n_owned]  # collective
+        return out
+
+    def _reverse_sum(self, node: np.ndarray) -> np.ndarray:
+        """Owned values of a per-node (local) array summed over the ranks that hold each node."""
+        from dolfinx import la
+
+        if self._node_energy is None:
+            self._node_energy = la.vector(self.layout.V.dofmap.index_map, 1)
+        v = self._node_energy
+        v.array[:] = node
+        v.scatter_reverse(la.InsertMode.add)
+        return v.array[: self.n_owned].copy()
+
+    def plastic_work_by_body(self, n_bodies: int) -> np.ndarray:
+        """(n_bodies,) plastic work of this rank's cells per body, J (sum over ranks for the total)."""
+        return np.bincount(self.cell_body, weights=self.work, minlength=n_bodies)[:n_bodies]
+
+    def max_plastic_strain(self) -> float:
+        return float(self.ebar.max()) if self.ebar.size else 0.0
+
+    def cell_fields(self, u: np.ndarray):
+        """(ε̄_p, von Mises GPa) cell averages of the rank's own cells at the current state."""
+        n = self.geometry.cells.shape[0]
+        ebar, mises = np.zeros(n), np.zeros(n)
+        g = self.geometry
+        cell_fields(u, g.cells, g.grad, g.inv_r, g.shape, self.eps_p, self.ebar, self.mu, self.bs, ebar, mises)
+        return ebar, mises
