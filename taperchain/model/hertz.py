@@ -81,10 +81,26 @@ def peak_pressure_GPa(contact_modulus_GPa: float, reduced_radius_mm: float, over
     return 2.0 / math.pi * contact_modulus_GPa * math.sqrt(overlap_mm / reduced_radius_mm)
 
 
+def first_yield_pressure_ratio(poisson: float) -> float:
+    """p0/Y at first von Mises yield under a Hertz contact, for Poisson's ratio ν (1.613 at 0.3, 1.664 at 0.342).
+
+    On the axis below the centre (Johnson, Contact Mechanics, eq. 3.45)::
+
+        σ_r/p0 = −(1 + ν)(1 − ζ·atan(1/ζ)) + ½/(1 + ζ²),   σ_z/p0 = −1/(1 + ζ²),   ζ = z/a
+
+    the von Mises stress is |σ_r − σ_z|, largest at ζ ≈ 0.48–0.49; p0/Y is its inverse.
+    P_Y_OVER_Y = 1.6 is Johnson's rounded value for ν ≈ 0.3.
+    """
+    zeta = np.linspace(0.2, 1.0, 8001)
+    sr = -(1.0 + poisson) * (1.0 - zeta * np.arctan(1.0 / zeta)) + 0.5 / (1.0 + zeta**2)
+    return float(1.0 / np.max(np.abs(sr + 1.0 / (1.0 + zeta**2))))
+
+
 def yield_velocity_mm_us(*, reduced_mass_mg: float, reduced_radius_mm: float, contact_modulus_GPa: float,
-                         yield_stress_GPa: float) -> float:
-    """Closing speed at which the Hertz peak pressure reaches 1.6·Y (first yield, Johnson §11.4)."""
-    p_y = P_Y_OVER_Y * yield_stress_GPa
+                         yield_stress_GPa: float, pressure_ratio: float = P_Y_OVER_Y) -> float:
+    """Closing speed at which the Hertz peak pressure reaches ``pressure_ratio``·Y (default 1.6: first
+    yield, Johnson §11.4; :func:`first_yield_pressure_ratio` gives the ν-exact ratio)."""
+    p_y = pressure_ratio * yield_stress_GPa
     overlap = reduced_radius_mm * (math.pi * p_y / (2.0 * contact_modulus_GPa)) ** 2
     a = strength(reduced_radius_mm, 0.75 / contact_modulus_GPa)
     return math.sqrt(2.0 * a * overlap**2.5 / reduced_mass_mg)

@@ -46,8 +46,18 @@ def rms_difference(t_ref, v_ref, t, v) -> float:
     return float(np.sqrt(np.mean((np.interp(t_ref, t, v) - v_ref) ** 2)))
 
 
+def script_environment() -> dict:
+    """The environment for a script under tests/: this checkout's packages first (a script's sys.path[0]
+    is its own folder, so without it ``import fem`` would find whatever checkout the venv was installed from)."""
+    import os
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    return env
+
+
 def run_mpi(command: str, out: Path, *, ranks: int = 2, **arguments) -> dict:
     """Run ``mpi_script.py command`` on ``ranks`` ranks with the venv's MPICH; returns its JSON."""
     subprocess.run([str(MPIEXEC), "-n", str(ranks), sys.executable, str(SCRIPT), command, str(out),
-                    json.dumps(arguments)], check=True, cwd=ROOT, timeout=900)
+                    json.dumps(arguments)], check=True, cwd=ROOT, timeout=900, env=script_environment())
     return json.loads(out.read_text())

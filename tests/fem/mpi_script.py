@@ -80,7 +80,9 @@ def run_numbers(comm, fields: dict) -> dict:
     result = run_problem(FemProblem(**fields), comm=comm)
     return {"ranks": comm.size, "t_us": result.t_us.tolist(), "head_v_m_s": result.head_v_m_s.tolist(),
             "energy_error": result.energy_error, "steps": result.steps, "kernel_s": result.kernel_s,
-            "elements": result.elements, "wall_s": result.wall_s}
+            "elements": result.elements, "wall_s": result.wall_s,
+            "plastic_work_J": result.series["plastic_work_J"].tolist() if "plastic_work_J" in result.series else None,
+            "max_plastic_strain": result.max_plastic_strain}
 
 
 def main(argv) -> None:

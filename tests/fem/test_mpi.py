@@ -33,10 +33,11 @@ def test_a_mesh_that_cannot_be_built_stops_both_ranks_with_the_reason(tmp_path):
     import subprocess
     import sys
 
-    from fem_helpers import MPIEXEC, ROOT, SCRIPT
+    from fem_helpers import MPIEXEC, ROOT, SCRIPT, script_environment
 
     fields = {"radii_mm": [5.0], "tail_wall": "rigid", "max_elements": 10}
     done = subprocess.run([str(MPIEXEC), "-n", "2", sys.executable, str(SCRIPT), "run", str(tmp_path / "x.json"),
-                           json.dumps(fields)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+                           json.dumps(fields)], cwd=ROOT, capture_output=True, text=True, timeout=300,
+                          env=script_environment())
     assert done.returncode != 0  # no hang: the other rank is told
     assert "MeshBuildError: rank 0 could not build the mesh" in done.stderr and "max_elements" in done.stderr
