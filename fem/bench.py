@@ -1,6 +1,7 @@
 """Speed of the FEM core, as ratios measured in one run (not a test; the machine is shared).
 
     python -m fem.bench            # prints the dict of :func:`run_bench` as JSON
+    python -m fem.bench --plastic  # only :func:`plastic_ratio`
 
 * :func:`kernel_ratios`: per element-step, on one mesh, the baselines
   ``dolfinx.fem.assemble_vector`` of the internal-force form a(u_h, v) every step
@@ -9,6 +10,9 @@
   internal force (block-CSR K·u, :mod:`fem.sparse`) + contact
   (:mod:`fem.contact_kernels`), and a whole integrator step. Each figure is the
   best of several repeats (the least disturbed by other load).
+* :func:`plastic_ratio`: per element-step, in one run, the J2 internal force (K·u plus the
+  radial-return correction, :mod:`fem.plasticity`) against the elastic K·u at the same u, both timed
+  at every step of a sphere hitting a rigid wall at 30 m/s up to the peak compression; target ≤ 2.
 * :func:`chain_wall_time`: the seed Fig. 4.4 chain over 200 µs, wall time of
   ``run_problem`` (meshing included), against the 2-minute target.
 * :func:`parallel_speedup`: a 3-D quarter model's step loop on 1 and on 2 MPI
@@ -106,6 +110,61 @@ def kernel_ratios(problem: FemProblem = FIG44.replace(duration_us=1.0), *, comm=
     }
 
 
+#: The plastic benchmark: a sphere on a rigid wall at 30 m/s, Johnson–Cook, to the peak compression (≈ 7 µs).
+PLASTIC = FemProblem(radii_mm=(5.0,), tail_wall="rigid", velocity_m_s=30.0, plasticity="johnson-cook",
+                     h_contact_mm=0.04, h_bulk_mm=0.3, duration_us=7.0, sample_interval_us=1.0)
+
+
+class _TimedForces:
+    """An InternalForce that, every step, times the elastic K·u (into a scratch array) and then the
+    plastic force (the one the integrator uses), each with perf_counter: both at the same u, in the run."""
+
+    def __init__(self, plastic):
+        self.plastic = plastic
+        self.scratch = None
+        self.seconds = {"elastic_force": 0.0, "plastic_force": 0.0}
+        self.calls = 0
+
+    def force(self, u, out):
+        if self.scratch is None:
+            self.scratch = np.zeros_like(out)
+        t0 = time.perf_counter()
+        self.plastic.elastic.force(u, self.scratch)
+        t1 = time.perf_counter()
+        self.plastic.force(u, out)
+        t2 = time.perf_counter()
+        self.seconds["elastic_force"] += t1 - t0
+        self.seconds["plastic_force"] += t2 - t1
+        self.calls += 1
+
+    def energy(self, u):
+        return self.plastic.energy(u)
+
+
+def plastic_ratio(problem: FemProblem = PLASTIC, *, comm=None) -> dict:
+    """Cost per element-step of the plastic internal force against the elastic K·u, timed at every step of
+    one run (serial) from the impact to the peak compression (the plastic zone growing)."""
+    from mpi4py import MPI
+
+    from .run import FemModel
+
+    model = FemModel(problem, comm or MPI.COMM_SELF)
+    it = model.integrator
+    plastic = model.plastic
+    it.advance(20)  # compiled
+    timed = _TimedForces(plastic)
+    it.internal = timed
+    steps = int(round(problem.duration_us / model.dt))
+    it.advance(steps)
+    cells = model.elements
+    per = {k: 1e9 * v / (cells * timed.calls) for k, v in timed.seconds.items()}
+    return {"cells": cells, "steps": timed.calls, "plastic_cells_at_end": int(plastic.plastic.sum()),
+            "points": int(plastic.ebar.size), "plastic_points_at_end": int((plastic.ebar > 0).sum()),
+            "max_plastic_strain": plastic.max_plastic_strain(), "ns_per_element_step": per,
+            "plastic_over_elastic": timed.seconds["plastic_force"] / timed.seconds["elastic_force"],
+            "target": 2.0}
+
+
 def chain_wall_time(problem: FemProblem = FIG44_TIMING, *, comm=None) -> dict:
     """Wall time of the whole run of ``problem`` (mesh to result) against the 120 s target."""
     from mpi4py import MPI
@@ -155,11 +214,14 @@ def parallel_speedup(problem: FemProblem = QUARTER, *, ranks: int = 2, workdir: 
 
 def run_bench() -> dict:
     """Everything above in one run."""
-    return {"kernels": kernel_ratios(), "chain_200us": chain_wall_time(), "quarter_2_ranks": parallel_speedup()}
+    return {"kernels": kernel_ratios(), "plastic": plastic_ratio(), "chain_200us": chain_wall_time(),
+            "quarter_2_ranks": parallel_speedup()}
 
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--worker":
         _worker(json.loads(sys.argv[2]), sys.argv[3])
+    elif len(sys.argv) > 1 and sys.argv[1] == "--plastic":
+        print(json.dumps(plastic_ratio(), indent=1, default=float))
     else:
         print(json.dumps(run_bench(), indent=1, default=float))

@@ -40,7 +40,8 @@ parallel run does the same per-cell arithmetic as the serial one.
 
 Arrays: tensors at a point in components (rr, zz, θθ, rz) in 2-D and
 (xx, yy, zz, xy, yz, xz) in 3-D, shear as the tensor component (not γ).
-State: eps_p (n_cells, n_q, n_comp), ebar (n_cells, n_q), plastic (n_cells,) uint8,
+State: eps_p (n_cells, n_q, n_comp), ebar (n_cells, n_q), yield_stress (n_cells, n_q) (the static
+σ_y(ε̄_p) of each point, so that the yield check needs no power or log), plastic (n_cells,) uint8,
 work (n_cells,) J. Units: mm, GPa, kN, J.
 """
 from __future__ import annotations
@@ -53,24 +54,27 @@ import numpy as np
 
 from .flow_stress import LINEAR, FlowLaw, flow_stress
 
-#: Newton iterations and relative tolerance of the Johnson–Cook return.
+#: Newton iterations and relative tolerance (on g/q*, and on the bracket) of the Johnson–Cook return.
 MAX_ITERATIONS = 60
-TOLERANCE = 1e-13
+TOLERANCE = 1e-11
 
 
-@numba.njit(cache=True, nogil=True)
-def plastic_increment(q_trial, ebar, mu, code, params, dt):
-    """Δε̄ ≥ 0 solving g(Δε̄) = q* − 3μΔε̄ − σ_y(ε̄ + Δε̄, Δε̄/Δt) = 0 (0 when q* ≤ σ_y(ε̄)).
+@numba.njit(cache=True, nogil=True, inline="always")
+def plastic_increment(q_trial, ebar, sy0, h0, mu, code, params, dt):
+    """Δε̄ ≥ 0 solving g(Δε̄) = q* − 3μΔε̄ − σ_y(ε̄ + Δε̄, Δε̄/Δt) = 0 (0 when q* ≤ sy0 = σ_y(ε̄, rate 0)).
 
-    Returns (Δε̄, σ_y at the end of the step)."""
-    sy0, _ = flow_stress(code, params, ebar, 0.0, dt)
+    h0 = ∂σ_y/∂ε̄ at the start (static): Newton starts from the linearised return
+    (q* − sy0)/(3μ + h0) (usually one or two iterations), or from the bracket's top
+    when h0 is infinite (first yield with n < 1). Returns (Δε̄, σ_y at the end of the step)."""
     if q_trial <= sy0:
         return 0.0, sy0
     if code == LINEAR:
         d = (q_trial - sy0) / (3.0 * mu + params[1])
         return d, sy0 + params[1] * d
     lo, hi = 0.0, (q_trial - sy0) / (3.0 * mu)  # g(0) > 0, g(hi) = σ_y(ε̄) − σ_y(ε̄ + hi) ≤ 0
-    x = hi
+    x = (q_trial - sy0) / (3.0 * mu + h0) if h0 < math.inf else hi
+    if not 0.0 < x <= hi:
+        x = hi
     for _ in range(MAX_ITERATIONS):
         sy, dsy = flow_stress(code, params, ebar, x, dt)
         g = q_trial - 3.0 * mu * x - sy
@@ -86,30 +90,44 @@ def plastic_increment(q_trial, ebar, mu, code, params, dt):
     return x, sy
 
 
-@numba.njit(cache=True, nogil=True)
-def return_map(s, eps_p, k, ebar, mu, code, params, dt):
-    """Radial return of the trial deviator ``s`` (n_comp,) against ε_p = eps_p[k] (updated in place).
+@numba.njit(cache=True, nogil=True, inline="always")
+def static_flow_stress(code, params, ebar, sy_end, d, dt):
+    """(σ_y, ∂σ_y/∂ε̄) at ε̄ without the rate factor, after a return that ended at σ_y = sy_end.
 
-    ``s`` is turned into the final deviator. Tensor components: the last ones
-    after the three normal ones are shears (counted twice in s:s). Returns
-    (Δε̄, σ_y at the end)."""
+    Without the rate term (C = 0) the return's own value is reused (no extra power)."""
+    if code == LINEAR:
+        return params[0] + params[1] * ebar, params[1]
+    if params[3] == 0.0:
+        return sy_end, params[2] * (sy_end - params[0]) / ebar  # n·B ε̄ⁿ/ε̄ with B ε̄ⁿ = σ_y − A
+    return flow_stress(code, params, ebar, 0.0, dt)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def return_map(s, eps_p, c, k, ebar, sy0, h0, mu, code, params, dt):
+    """Radial return of the trial deviator ``s`` (n_comp,) against ε_p = eps_p[c, k] (updated in place).
+
+    ``sy0``, ``h0``: the point's static flow stress σ_y(ε̄, rate 0) and its slope at the start of the step. ``s`` is
+    turned into the final deviator. Tensor components: the last ones after the three normal ones
+    are shears (counted twice in s:s). Returns (Δε̄, σ_y at the end)."""
     nc = s.shape[0]
     ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2]
-    for c in range(3, nc):
-        ss += 2.0 * s[c] * s[c]
+    for j in range(3, nc):
+        ss += 2.0 * s[j] * s[j]
+    if 1.5 * ss <= sy0 * sy0:  # elastic (no square root)
+        return 0.0, sy0
     q = math.sqrt(1.5 * ss)
-    d, sy = plastic_increment(q, ebar, mu, code, params, dt)
+    d, sy = plastic_increment(q, ebar, sy0, h0, mu, code, params, dt)
     if d > 0.0:
         flow = 1.5 * d / q
         shrink = 1.0 - 3.0 * mu * d / q
-        for c in range(nc):
-            eps_p[k, c] += flow * s[c]
-            s[c] *= shrink
+        for j in range(nc):
+            eps_p[c, k, j] += flow * s[j]
+            s[j] *= shrink
     return d, sy
 
 
 @numba.njit(cache=True, nogil=True)
-def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, plastic, work,
+def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield_stress, slope, plastic, work,
                         mu, elastic_limit_sq, code, params, dt, f):
     """One step of the 2-D axisymmetric plastic correction over the cells (rank's own cells).
 
@@ -121,49 +139,65 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, plast
     """
     yielded = 0
     s = np.empty(4)
+    third = 1.0 / 3.0
+    s00, s01, s02 = shape[0, 0], shape[0, 1], shape[0, 2]
+    s10, s11, s12 = shape[1, 0], shape[1, 1], shape[1, 2]
+    s20, s21, s22 = shape[2, 0], shape[2, 1], shape[2, 2]
     for c in range(cells.shape[0]):
         n0, n1, n2 = cells[c, 0], cells[c, 1], cells[c, 2]
         ur0, uz0 = u[2 * n0], u[2 * n0 + 1]
         ur1, uz1 = u[2 * n1], u[2 * n1 + 1]
         ur2, uz2 = u[2 * n2], u[2 * n2 + 1]
-        g = grad[c]
-        err = g[0, 0] * ur0 + g[1, 0] * ur1 + g[2, 0] * ur2
-        ezz = g[0, 1] * uz0 + g[1, 1] * uz1 + g[2, 1] * uz2
-        erz = 0.5 * (g[0, 1] * ur0 + g[1, 1] * ur1 + g[2, 1] * ur2 + g[0, 0] * uz0 + g[1, 0] * uz1 + g[2, 0] * uz2)
+        g00, g01, g10, g11, g20, g21 = grad[c, 0, 0], grad[c, 0, 1], grad[c, 1, 0], grad[c, 1, 1], grad[c, 2, 0], \
+            grad[c, 2, 1]
+        err = g00 * ur0 + g10 * ur1 + g20 * ur2
+        ezz = g01 * uz0 + g11 * uz1 + g21 * uz2
+        erz = 0.5 * (g01 * ur0 + g11 * ur1 + g21 * ur2 + g00 * uz0 + g10 * uz1 + g20 * uz2)
+        if plastic[c] == 0:  # elastic so far: |dev ε|² at the three points, no branch until the test
+            base = err * err + ezz * ezz + 2.0 * erz * erz
+            t0 = (s00 * ur0 + s01 * ur1 + s02 * ur2) * inv_r[c, 0]
+            t1 = (s10 * ur0 + s11 * ur1 + s12 * ur2) * inv_r[c, 1]
+            t2 = (s20 * ur0 + s21 * ur1 + s22 * ur2) * inv_r[c, 2]
+            a0, a1, a2 = err + ezz + t0, err + ezz + t1, err + ezz + t2
+            worst = max(t0 * t0 - third * a0 * a0, t1 * t1 - third * a1 * a1, t2 * t2 - third * a2 * a2)
+            if base + worst <= elastic_limit_sq:
+                continue
         for q in range(3):
             ett = (shape[q, 0] * ur0 + shape[q, 1] * ur1 + shape[q, 2] * ur2) * inv_r[c, q]
-            mean = (err + ezz + ett) / 3.0
+            mean = (err + ezz + ett) * third
             e0, e1, e2 = err - mean, ezz - mean, ett - mean
             if plastic[c] == 0:
                 if e0 * e0 + e1 * e1 + e2 * e2 + 2.0 * erz * erz <= elastic_limit_sq:
                     continue
-            p = eps_p[c, q]
-            s[0] = 2.0 * mu * (e0 - p[0])
-            s[1] = 2.0 * mu * (e1 - p[1])
-            s[2] = 2.0 * mu * (e2 - p[2])
-            s[3] = 2.0 * mu * (erz - p[3])
-            d, sy = return_map(s, eps_p[c], q, ebar[c, q], mu, code, params, dt)
+            s[0] = 2.0 * mu * (e0 - eps_p[c, q, 0])
+            s[1] = 2.0 * mu * (e1 - eps_p[c, q, 1])
+            s[2] = 2.0 * mu * (e2 - eps_p[c, q, 2])
+            s[3] = 2.0 * mu * (erz - eps_p[c, q, 3])
+            d, sy = return_map(s, eps_p, c, q, ebar[c, q], yield_stress[c, q], slope[c, q], mu, code, params, dt)
             if d > 0.0:
                 ebar[c, q] += d
+                yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
                 work[c] += sy * d * weight[c, q]
                 plastic[c] = 1
                 yielded += 1
         if plastic[c] == 0:
             continue
         for q in range(3):
-            p = eps_p[c, q]
-            if p[0] == 0.0 and p[1] == 0.0 and p[2] == 0.0 and p[3] == 0.0:
+            p0, p1, p2, p3 = eps_p[c, q, 0], eps_p[c, q, 1], eps_p[c, q, 2], eps_p[c, q, 3]
+            if p0 == 0.0 and p1 == 0.0 and p2 == 0.0 and p3 == 0.0:
                 continue
             a = 2.0 * mu * weight[c, q]
+            hoop = inv_r[c, q] * p2
             for i in range(3):
                 n = cells[c, i]
-                f[2 * n] -= a * (g[i, 0] * p[0] + shape[q, i] * inv_r[c, q] * p[2] + g[i, 1] * p[3])
-                f[2 * n + 1] -= a * (g[i, 1] * p[1] + g[i, 0] * p[3])
+                f[2 * n] -= a * (grad[c, i, 0] * p0 + shape[q, i] * hoop + grad[c, i, 1] * p3)
+                f[2 * n + 1] -= a * (grad[c, i, 1] * p1 + grad[c, i, 0] * p3)
     return yielded
 
 
 @numba.njit(cache=True, nogil=True)
-def solid_update(u, cells, grad, volume, eps_p, ebar, plastic, work, mu, elastic_limit_sq, code, params, dt, f):
+def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plastic, work, mu, elastic_limit_sq, code, params,
+                 dt, f):
     """The 3-D counterpart of :func:`axisymmetric_update`: P1 tetrahedra, one point per cell.
 
     grad (n, 4, 3) ∂N_i/∂x; volume (n,); eps_p (n, 1, 6) in (xx, yy, zz, xy, yz, xz)."""
@@ -171,18 +205,17 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, plastic, work, mu, elastic
     s = np.empty(6)
     eps = np.empty(6)
     for c in range(cells.shape[0]):
-        g = grad[c]
         for k in range(6):
             eps[k] = 0.0
         for i in range(4):
             n = cells[c, i]
             ux, uy, uz = u[3 * n], u[3 * n + 1], u[3 * n + 2]
-            eps[0] += g[i, 0] * ux
-            eps[1] += g[i, 1] * uy
-            eps[2] += g[i, 2] * uz
-            eps[3] += 0.5 * (g[i, 1] * ux + g[i, 0] * uy)
-            eps[4] += 0.5 * (g[i, 2] * uy + g[i, 1] * uz)
-            eps[5] += 0.5 * (g[i, 2] * ux + g[i, 0] * uz)
+            eps[0] += grad[c, i, 0] * ux
+            eps[1] += grad[c, i, 1] * uy
+            eps[2] += grad[c, i, 2] * uz
+            eps[3] += 0.5 * (grad[c, i, 1] * ux + grad[c, i, 0] * uy)
+            eps[4] += 0.5 * (grad[c, i, 2] * uy + grad[c, i, 1] * uz)
+            eps[5] += 0.5 * (grad[c, i, 2] * ux + grad[c, i, 0] * uz)
         mean = (eps[0] + eps[1] + eps[2]) / 3.0
         for k in range(3):
             eps[k] -= mean
@@ -190,12 +223,12 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, plastic, work, mu, elastic
             norm = eps[0] ** 2 + eps[1] ** 2 + eps[2] ** 2 + 2.0 * (eps[3] ** 2 + eps[4] ** 2 + eps[5] ** 2)
             if norm <= elastic_limit_sq:
                 continue
-        p = eps_p[c, 0]
         for k in range(6):
-            s[k] = 2.0 * mu * (eps[k] - p[k])
-        d, sy = return_map(s, eps_p[c], 0, ebar[c, 0], mu, code, params, dt)
+            s[k] = 2.0 * mu * (eps[k] - eps_p[c, 0, k])
+        d, sy = return_map(s, eps_p, c, 0, ebar[c, 0], yield_stress[c, 0], slope[c, 0], mu, code, params, dt)
         if d > 0.0:
             ebar[c, 0] += d
+            yield_stress[c, 0], slope[c, 0] = static_flow_stress(code, params, ebar[c, 0], sy, d, dt)
             work[c] += sy * d * volume[c]
             plastic[c] = 1
             yielded += 1
@@ -204,9 +237,9 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, plastic, work, mu, elastic
         a = 2.0 * mu * volume[c]
         for i in range(4):
             n = cells[c, i]
-            f[3 * n] -= a * (g[i, 0] * p[0] + g[i, 1] * p[3] + g[i, 2] * p[5])
-            f[3 * n + 1] -= a * (g[i, 1] * p[1] + g[i, 0] * p[3] + g[i, 2] * p[4])
-            f[3 * n + 2] -= a * (g[i, 2] * p[2] + g[i, 1] * p[4] + g[i, 0] * p[5])
+            f[3 * n] -= a * (grad[c, i, 0] * eps_p[c, 0, 0] + grad[c, i, 1] * eps_p[c, 0, 3] + grad[c, i, 2] * eps_p[c, 0, 5])
+            f[3 * n + 1] -= a * (grad[c, i, 1] * eps_p[c, 0, 1] + grad[c, i, 0] * eps_p[c, 0, 3] + grad[c, i, 2] * eps_p[c, 0, 4])
+            f[3 * n + 2] -= a * (grad[c, i, 2] * eps_p[c, 0, 2] + grad[c, i, 1] * eps_p[c, 0, 4] + grad[c, i, 0] * eps_p[c, 0, 5])
     return yielded
 
 
@@ -352,6 +385,8 @@ class PlasticForce:
         n, nq = self.geometry.weight.shape
         self.eps_p = np.zeros((n, nq, 4 if axisymmetric else 6))
         self.ebar = np.zeros((n, nq))
+        self.yield_stress = np.full((n, nq), law.initial_yield_GPa)  # σ_y(ε̄_p, rate 0) of each point
+        self.slope = np.full((n, nq), flow_stress(law.code, law.params, 0.0, 0.0, 1.0)[1])  # ∂σ_y/∂ε̄_p there
         self.plastic = np.zeros(n, dtype=np.uint8)
         self.work = np.zeros(n)
         self.yielded_points = 0  # points that yielded in the last step
@@ -363,11 +398,11 @@ class PlasticForce:
         g = self.geometry
         if self.axisymmetric:
             self.yielded_points = axisymmetric_update(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, self.eps_p,
-                                                      self.ebar, self.plastic, self.work, self.mu,
+                                                      self.ebar, self.yield_stress, self.slope, self.plastic, self.work, self.mu,
                                                       self.elastic_limit_sq, self.law.code, self.law.params, self.dt, f)
         else:
-            self.yielded_points = solid_update(u, g.cells, g.grad, g.weight[:, 0], self.eps_p, self.ebar, self.plastic,
-                                               self.work, self.mu, self.elastic_limit_sq, self.law.code,
+            self.yielded_points = solid_update(u, g.cells, g.grad, g.weight[:, 0], self.eps_p, self.ebar,
+                                               self.yield_stress, self.slope, self.plastic, self.work, self.mu, self.elastic_limit_sq, self.law.code,
                                                self.law.params, self.dt, f)
 
     def force(self, u: np.ndarray, out: np.ndarray) -> None:

@@ -7,7 +7,7 @@ import pytest
 from mpi4py import MPI
 from scipy.optimize import brentq
 
-from fem.flow_stress import JOHNSON_COOK, LINEAR, flow_law
+from fem.flow_stress import JOHNSON_COOK, LINEAR, flow_law, flow_stress
 from fem.plasticity import return_map
 from fem.problem import FemProblem
 from fem.run import FemModel, run_problem
@@ -29,7 +29,8 @@ def strain_path(direction: np.ndarray, peak: float, steps: int, code: int, param
         mean = eps[:3].sum() / 3.0
         dev = eps - np.r_[mean, mean, mean, 0.0, 0.0, 0.0]
         s = 2.0 * MU * (dev - eps_p[0])
-        d, _ = return_map(s, eps_p, 0, ebar, MU, code, params, dt)
+        sy0, h0 = flow_stress(code, params, ebar, 0.0, dt)
+        d, _ = return_map(s, eps_p[None], 0, 0, ebar, sy0, h0 if ebar > 0 else math.inf, MU, code, params, dt)
         ebar += d
     sigma = s + np.r_[1.0, 1.0, 1.0, 0.0, 0.0, 0.0] * (LAM + 2.0 * MU / 3.0) * 3.0 * mean
     return sigma, ebar
