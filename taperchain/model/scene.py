@@ -508,7 +508,13 @@ def _check_consistency(scene: Scene) -> None:
                 raise SceneError(path, 'needs effects.plasticity = "linear" or "johnson-cook" (it is "none")')
     if e.rate and e.plasticity == "linear":
         raise SceneError("effects.rate", 'is the Johnson–Cook rate term: needs effects.plasticity = "johnson-cook"')
-    material_of(scene)  # the material's constants, overrides applied, must be physical
+    material = material_of(scene)  # the material's constants, overrides applied, must be physical
+    if e.plasticity == "johnson-cook" and material.johnson_cook is None:
+        raise SceneError("effects.plasticity", f'"johnson-cook" needs Johnson–Cook constants and {material.name} has '
+                                               "none: give material.jc_A_MPa, jc_B_MPa, jc_n, jc_C, jc_m and melt_K")
+    if e.plasticity == "linear" and material.initial_yield_GPa is None:
+        raise SceneError("material.yield_MPa", f'required with effects.plasticity = "linear": {material.name} has no '
+                                               "yield stress (nor Johnson–Cook A to default to)")
 
 
 #: contact.damping → the coefficient key it needs.
