@@ -59,7 +59,9 @@ SPEEDS = {"sphere_wall": (0.3, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 50.0, 70.0,
 #: (label, FemProblem.plasticity, rate): the laws of the restitution study.
 LAWS = (("johnson-cook", "johnson-cook", False), ("johnson-cook+rate", "johnson-cook", True),
         ("linear", "linear", False))
-CHAIN_SPEEDS = (1.0, 3.0, 10.0, 30.0, 100.0)
+CHAIN_SPEEDS = {"simple": (3.0, 10.0, 30.0, 100.0), "decorated": (10.0, 30.0, 100.0)}
+#: Chain runs last CHAIN_DURATION_US·(10 m/s / v)^0.2 (Hertz contact times scale as v^−1/5).
+CHAIN_DURATION_US = 100.0
 
 log = logging.getLogger(__name__)
 
@@ -222,18 +224,21 @@ def chain_radii(name: str) -> tuple:
 
 
 def chain_run(name: str, v_m_s: float, plasticity: str) -> dict:
-    """The chain (head wall none, rigid tail wall) at v: E_K, F_out, the head velocity series, plastic work."""
+    """The chain (free head, rigid tail wall) at v: E_K, F_out, the head velocity series, plastic work."""
     from mpi4py import MPI
 
     import fem  # noqa: F401
     from fem.problem import FemProblem
     from fem.run import run_problem
 
+    from taperchain.model import hertz
+
     radii = chain_radii(name)
-    h = _hertz("sphere_sphere", v_m_s)
+    # the narrowest contact of the chain at v (head pair: the largest closing speed) sets the mesh: a/4,
+    # at most 0.1 mm (the CI chain mesh, a/4 at 10 m/s; docs/fem.md)
+    a = min(hertz.sphere_pair(_material(), r1, r2, v_m_s / 1000.0).radius_mm for r1, r2 in zip(radii, radii[1:]))
     problem = FemProblem(radii_mm=radii, tail_wall="rigid", velocity_m_s=v_m_s, plasticity=plasticity,
-                         h_contact_mm=min(0.1, h.radius_mm * min(radii) / RADIUS_MM / 4.0),
-                         duration_us=180.0 * (10.0 / v_m_s) ** 0.2 * (0.8 if name == "decorated" else 1.0),
+                         h_contact_mm=min(0.1, a / 4.0), duration_us=CHAIN_DURATION_US * (10.0 / v_m_s) ** 0.2,
                          sample_interval_us=0.1)
     start = time.perf_counter()
     r = run_problem(problem, comm=MPI.COMM_WORLD)
@@ -316,7 +321,7 @@ def chain_figures(rows: list[dict], directory: Path) -> None:
     fig.savefig(directory / "chain.png", dpi=120)
     plt.close(fig)
     speeds = sorted({r["v_m_s"] for r in rows})
-    pick = [v for v in (10.0, 100.0) if v in speeds] or speeds[-1:]
+    pick = [v for v in (10.0, 30.0, 100.0) if v in speeds] or speeds[-1:]
     fig, axes = plt.subplots(1, len(pick), figsize=(5 * len(pick), 4), squeeze=False)
     for ax, v in zip(axes[0], pick):
         for r in rows:
@@ -362,8 +367,8 @@ def main(argv=None) -> int:
         restitution_figure(all_rows, args.out / "restitution.png")
     if args.part in ("chain", "all"):
         rows = []
-        speeds = CHAIN_SPEEDS[::2] if args.quick else CHAIN_SPEEDS
-        for name in ("simple", "decorated"):
+        for name, speeds in CHAIN_SPEEDS.items():
+            speeds = speeds[-2:] if args.quick else speeds
             for plasticity in ("none", "johnson-cook"):
                 for v in speeds:
                     rows.append(chain_run(name, v, plasticity))
