@@ -63,6 +63,8 @@ class FemProblem:
         duration_us : simulated time.
         sample_interval_us : interval of the time series.
         force_window_us : width of the moving window that de-noises contact forces.
+        stop_after_peaks : end the run once the first-peak observables are known (E_K, and F_out with a
+            tail wall), checked every PEAK_CHECK_US of samples; duration_us is then the cap.
         field_interval_us : interval of the VTX/XDMF fields (None: no fields).
         field_dir : directory for the field files (needed when field_interval_us is set).
     Provenance
@@ -94,6 +96,7 @@ class FemProblem:
     duration_us: float = 100.0
     sample_interval_us: float = 0.05
     force_window_us: float = 0.5
+    stop_after_peaks: bool = False
     field_interval_us: float | None = None
     field_dir: str | None = None
     radii_key: str = "chain.radii_mm"
@@ -122,7 +125,7 @@ class FemProblem:
             try:
                 flow_law(m, self.plasticity, rate=self.rate)
             except ValueError as exc:
-                raise ValueError(f"FemProblem.material: {exc}") from None
+                raise ProblemError("material", str(exc)) from None
         _check(self.velocity_m_s > 0, "velocity_m_s", "> 0", self.velocity_m_s)
         _check(0 < self.dt_safety <= 1, "dt_safety", "in (0, 1]", self.dt_safety)
         _check(self.penalty_factor > 0, "penalty_factor", "> 0", self.penalty_factor)
@@ -183,6 +186,14 @@ class FemProblem:
         return FemProblem(**values)
 
 
+class ProblemError(ValueError):
+    """A FemProblem field out of range (or a step above the stable one): ``field`` names it."""
+
+    def __init__(self, field: str, message: str):
+        self.field = field
+        super().__init__(f"FemProblem.{field}: {message}")
+
+
 def _check(ok: bool, name: str, need: str, got) -> None:
     if not ok:
-        raise ValueError(f"FemProblem.{name}: must be {need} (got {got!r})")
+        raise ProblemError(name, f"must be {need} (got {got!r})")

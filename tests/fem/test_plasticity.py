@@ -251,3 +251,42 @@ def test_two_ranks_give_the_serial_plastic_run(tmp_path):
     assert np.allclose(parallel["plastic_work_J"], serial.series["plastic_work_J"], rtol=1e-8, atol=1e-14)
     print("serial vs 2 ranks:", np.max(np.abs(np.array(parallel["head_v_m_s"]) - serial.head_v_m_s)),
           abs(parallel["plastic_work_J"][-1] / serial.plastic_work_J - 1))
+
+
+# --------------------------------------------------------------------------------------------
+# Through the scene: taperchain run
+
+PAIR = ["solver.kind=fem", "chain.grains=2", "chain.taper=0", 'walls.head="none"', 'walls.tail="none"',
+        "mesh.h_contact_mm=0.12", "mesh.h_bulk_mm=0.6", "impact.velocity_m_s=20"]
+
+
+def test_run_json_adds_the_plastic_work_and_its_energy_account(capsys, tmp_path):
+    import json
+
+    from taperchain.cli import main
+
+    sets = sum((["--set", o] for o in PAIR + ['effects.plasticity="johnson-cook"', "effects.rate=true",
+                                               'outputs.series=["energy"]']), [])
+    code = main(["run", *sets, "--json", "--out", str(tmp_path / "o")])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["plastic_work_J"] > 0 and summary["max_plastic_strain"] > 0
+    assert abs(summary["energy_error"]) < 0.02  # kinetic + elastic + plastic work + contact
+    header = (tmp_path / "o" / "energy.csv").read_text().splitlines()[0].split(",")
+    assert "plastic_work_J" in header
+    code = main(["run", *sum((["--set", o] for o in PAIR), []), "--json"])
+    elastic = json.loads(capsys.readouterr().out)
+    assert code == 0 and "plastic_work_J" not in elastic and "max_plastic_strain" not in elastic
+
+
+@pytest.mark.parametrize("override, key", [("effects.heating=true", "effects.heating"),
+                                           ('effects.eos="mie-gruneisen"', "effects.eos"),
+                                           ("effects.finite_strain=true", "effects.finite_strain")])
+def test_the_effects_of_issue_13_are_still_refused_with_plasticity_on(capsys, override, key):
+    from taperchain.cli import main
+
+    sets = sum((["--set", o] for o in PAIR + ['effects.plasticity="johnson-cook"', override]), [])
+    code = main(["run", *sets])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and key in err and "Traceback" not in err
