@@ -59,7 +59,7 @@ SPEEDS = {"sphere_wall": (0.3, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 50.0, 70.0,
 #: (label, FemProblem.plasticity, rate): the laws of the restitution study.
 LAWS = (("johnson-cook", "johnson-cook", False), ("johnson-cook+rate", "johnson-cook", True),
         ("linear", "linear", False))
-CHAIN_SPEEDS = {"simple": (3.0, 10.0, 30.0, 100.0), "decorated": (10.0, 30.0, 100.0)}
+CHAIN_SPEEDS = {"simple": (1.0, 3.0, 10.0, 30.0, 100.0), "decorated": (3.0, 10.0, 30.0, 100.0)}
 #: Chain runs last CHAIN_DURATION_US·(10 m/s / v)^0.2 (Hertz contact times scale as v^−1/5).
 CHAIN_DURATION_US = 100.0
 
@@ -241,12 +241,20 @@ def chain_run(name: str, v_m_s: float, plasticity: str) -> dict:
                          h_contact_mm=min(0.1, a / 4.0), duration_us=CHAIN_DURATION_US * (10.0 / v_m_s) ** 0.2,
                          sample_interval_us=0.1)
     start = time.perf_counter()
-    r = run_problem(problem, comm=MPI.COMM_WORLD)
-    log.info("chain %s %s %.0f m/s: E_K %s, F_out %s, %d cells, %d steps, %.0f s", name, plasticity, v_m_s, r.E_K,
-             r.F_out_kN, r.elements, r.steps, time.perf_counter() - start)
+    from fem.integrator import SimulationStopped
+
+    try:
+        r = run_problem(problem, comm=MPI.COMM_WORLD)
+    except SimulationStopped as stop:  # a crushed interstitial: once more with twice the penalty
+        log.warning("chain %s %s %.0f m/s: %s; again with penalty_factor 10", name, plasticity, v_m_s, stop)
+        r = run_problem(problem.replace(penalty_factor=10.0), comm=MPI.COMM_WORLD)
+    log.info("chain %s %s %.0f m/s: E_K %s, F_out %s, W_p %.3f, %d cells, %d steps, energy error %.1e, %.0f s", name,
+             plasticity, v_m_s, r.E_K, r.F_out_kN, (r.plastic_work_J or 0.0) / r.KE_in_J, r.elements, r.steps,
+             r.energy_error, time.perf_counter() - start)
     return {"chain": name, "plasticity": plasticity, "v_m_s": v_m_s, "E_K": r.E_K, "F_out_kN": r.F_out_kN,
             "t_F_out_us": r.t_F_out_us, "plastic_fraction": (r.plastic_work_J or 0.0) / r.KE_in_J,
             "max_plastic_strain": r.max_plastic_strain or 0.0, "energy_error": r.energy_error,
+            "penalty_factor": r.problem.penalty_factor,
             "head_v_end_m_s": float(r.head_v_m_s[-1]), "cells": r.elements, "steps": r.steps,
             "t_us": r.t_us, "head_v_m_s": r.head_v_m_s}
 

@@ -141,6 +141,11 @@ class _TimedForces:
         return self.plastic.energy(u)
 
 
+#: The same on the N = 5, q = 0.07 chain at 30 m/s over 40 µs (CI chain mesh): a few % of the cells yield.
+PLASTIC_CHAIN = FemProblem(radii_mm=tuple(5.0 * 0.93**i for i in range(5)), tail_wall="rigid", velocity_m_s=30.0,
+                           plasticity="johnson-cook", h_contact_mm=0.1, duration_us=40.0, sample_interval_us=1.0)
+
+
 def plastic_ratio(problem: FemProblem = PLASTIC, *, comm=None) -> dict:
     """Cost per element-step of the plastic internal force against the elastic K·u, timed at every step of
     one run (serial) from the impact to the peak compression (the plastic zone growing)."""
@@ -220,7 +225,8 @@ def run_bench(*, quick: bool = False) -> dict:
                 "plastic": plastic_ratio(PLASTIC.replace(duration_us=3.0)),
                 "chain_20us": chain_wall_time(FIG44_TIMING.replace(duration_us=20.0)),
                 "quarter_2_ranks": parallel_speedup(QUARTER.replace(h_contact_mm=0.1, h_bulk_mm=0.6, duration_us=2.0))}
-    return {"kernels": kernel_ratios(), "plastic": plastic_ratio(), "chain_200us": chain_wall_time(),
+    return {"kernels": kernel_ratios(), "plastic": plastic_ratio(), "plastic_chain": plastic_ratio(PLASTIC_CHAIN),
+            "chain_200us": chain_wall_time(),
             "quarter_2_ranks": parallel_speedup()}
 
 
@@ -241,11 +247,13 @@ def format_report(result: dict) -> str:
     lines.append(f"- Fig. 4.4 chain ({name[6:]}, h_contact 0.1 mm): {c['wall_s']:.1f} s wall, {c['kernel_s']:.1f} s "
                  f"in the step loop, {c['steps']} steps × {c['cells']} cells "
                  + (f"(target ≤ 120 s: {c['wall_over_target']:.2f} of it)" if name == "chain_200us" else "(quick)"))
-    if "plastic" in result:
-        p = result["plastic"]
+    for key, what in (("plastic", "sphere on a rigid wall, 30 m/s"), ("plastic_chain", "N = 5 chain, 30 m/s")):
+        if key not in result:
+            continue
+        p = result[key]
         ns = p["ns_per_element_step"]
-        lines.append(f"- J2 plasticity (sphere on a rigid wall, 30 m/s, {p['cells']} cells, {p['steps']} steps to the "
-                     f"peak compression, {p['plastic_cells_at_end']} cells plastic at the end): internal force "
+        lines.append(f"- J2 plasticity ({what}, {p['cells']} cells, {p['steps']} steps, "
+                     f"{p['plastic_cells_at_end']} cells plastic at the end): internal force "
                      f"{ns['plastic_force']:.3g} ns vs elastic K·u {ns['elastic_force']:.3g} ns per element-step = "
                      f"{p['plastic_over_elastic']:.2f}× (target ≤ {p['target']:g})")
     q = result["quarter_2_ranks"]
@@ -258,6 +266,7 @@ if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--worker":
         _worker(json.loads(sys.argv[2]), sys.argv[3])
     elif len(sys.argv) > 1 and sys.argv[1] == "--plastic":
-        print(json.dumps(plastic_ratio(), indent=1, default=float))
+        print(json.dumps({"plastic": plastic_ratio(), "plastic_chain": plastic_ratio(PLASTIC_CHAIN)}, indent=1,
+                         default=float))
     else:
         print(json.dumps(run_bench(), indent=1, default=float))

@@ -70,7 +70,7 @@ def flow_law(material, kind: str, *, rate: bool) -> FlowLaw:
     raise ValueError(f"unknown plasticity kind {kind!r}: 'linear' or 'johnson-cook'")
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def flow_stress(code, params, ebar, debar, dt):
     """(σ_y, ∂σ_y/∂Δε̄) at ε̄_p = ebar + debar with the step's plastic rate debar/dt (GPa).
 

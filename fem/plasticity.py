@@ -59,7 +59,7 @@ MAX_ITERATIONS = 60
 TOLERANCE = 1e-11
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def plastic_increment(q_trial, ebar, sy0, h0, mu, code, params, dt):
     """Δε̄ ≥ 0 solving g(Δε̄) = q* − 3μΔε̄ − σ_y(ε̄ + Δε̄, Δε̄/Δt) = 0 (0 when q* ≤ sy0 = σ_y(ε̄, rate 0)).
 
@@ -90,7 +90,7 @@ def plastic_increment(q_trial, ebar, sy0, h0, mu, code, params, dt):
     return x, sy
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def static_flow_stress(code, params, ebar, sy_end, d, dt):
     """(σ_y, ∂σ_y/∂ε̄) at ε̄ without the rate factor, after a return that ended at σ_y = sy_end.
 
@@ -102,7 +102,7 @@ def static_flow_stress(code, params, ebar, sy_end, d, dt):
     return flow_stress(code, params, ebar, 0.0, dt)
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def return_map(s, eps_p, c, k, ebar, sy0, h0, mu, code, params, dt):
     """Radial return of the trial deviator ``s`` (n_comp,) against ε_p = eps_p[c, k] (updated in place).
 
@@ -126,7 +126,7 @@ def return_map(s, eps_p, c, k, ebar, sy0, h0, mu, code, params, dt):
     return d, sy
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield_stress, slope, plastic, work,
                         mu, elastic_limit_sq, code, params, dt, f):
     """One step of the 2-D axisymmetric plastic correction over the cells (rank's own cells).
@@ -195,7 +195,7 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
     return yielded
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plastic, work, mu, elastic_limit_sq, code, params,
                  dt, f):
     """The 3-D counterpart of :func:`axisymmetric_update`: P1 tetrahedra, one point per cell.
@@ -243,7 +243,7 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plast
     return yielded
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def point_strain(u, cells, grad, inv_r, shape, c, q, bs, out):
     """Total strain ε (n_comp,) of cell c at point q (axisymmetric when bs = 2), no state."""
     if bs == 2:
@@ -272,7 +272,7 @@ def point_strain(u, cells, grad, inv_r, shape, c, q, bs, out):
             out[5] += 0.5 * (grad[c, i, 2] * ux + grad[c, i, 0] * uz)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def stored_energy_correction(u, cells, grad, inv_r, weight, shape, eps_p, plastic, mu, bs, node_energy):
     """node_energy[node] += ψ − ½ε:C:ε = (−2μ e:ε_p + μ ε_p:ε_p)·w of each plastic cell, split
     equally between the cell's nodes (J). Points: weight (n, n_q)."""
@@ -296,7 +296,7 @@ def stored_energy_correction(u, cells, grad, inv_r, weight, shape, eps_p, plasti
             node_energy[cells[c, i]] += total / nodes
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def cell_fields(u, cells, grad, inv_r, shape, eps_p, ebar, mu, bs, ebar_out, mises_out):
     """Cell averages over the points of ε̄_p and the von Mises stress q = √(3/2 s:s) (GPa)."""
     nq, nc = eps_p.shape[1], eps_p.shape[2]
