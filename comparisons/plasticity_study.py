@@ -28,8 +28,8 @@ mesh is sized from the elastic Hertz contact radius a(V): h_contact = a/10
 finely (convergence of e at 1, 10, 100 m/s for a/4, a/6, a/10 in docs/plasticity.md).
 
 Writes into ``--out`` (default docs/figures/plasticity): ``onset.csv``,
-``restitution_<pair>.csv`` (all laws), ``restitution.png``, ``chain_<name>.csv``,
-``chain.png``, ``chain_head_velocity.png``, and the calibration tables of the
+``restitution_<pair>.csv`` (all laws), ``restitution.png``, ``chain_<name>.csv`` and
+``chain_<name>_head_velocity.npz``, ``chain.png``, ``chain_head_velocity.png``, and the calibration tables of the
 discrete model's ``contact.restitution = "fem-calibrated"`` into ``--calibration``
 (default taperchain/model/calibration/): ``ti6al4v_<pair>_<hardening>.csv``.
 """
@@ -59,7 +59,7 @@ SPEEDS = {"sphere_wall": (0.3, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 50.0, 70.0,
 #: (label, FemProblem.plasticity, rate): the laws of the restitution study.
 LAWS = (("johnson-cook", "johnson-cook", False), ("johnson-cook+rate", "johnson-cook", True),
         ("linear", "linear", False))
-CHAIN_SPEEDS = {"simple": (1.0, 3.0, 10.0, 30.0, 100.0), "decorated": (3.0, 10.0, 30.0, 100.0)}
+CHAIN_SPEEDS = {"simple": (1.0, 3.0, 10.0, 30.0, 100.0), "decorated": (10.0, 30.0, 100.0, 3.0)}
 #: Chain runs last CHAIN_DURATION_US·(10 m/s / v)^0.2 (Hertz contact times scale as v^−1/5).
 CHAIN_DURATION_US = 100.0
 
@@ -245,17 +245,22 @@ def chain_run(name: str, v_m_s: float, plasticity: str) -> dict:
 
     try:
         r = run_problem(problem, comm=MPI.COMM_WORLD)
-    except SimulationStopped as stop:  # a crushed interstitial: once more with twice the penalty
-        log.warning("chain %s %s %.0f m/s: %s; again with penalty_factor 10", name, plasticity, v_m_s, stop)
-        r = run_problem(problem.replace(penalty_factor=10.0), comm=MPI.COMM_WORLD)
+    except SimulationStopped as stop:  # an interstitial contact over its penetration limit: once more, 3× the limit
+        log.warning("chain %s %s %.0f m/s: %s; again with max_penetration_fraction 0.3", name, plasticity, v_m_s, stop)
+        try:
+            r = run_problem(problem.replace(max_penetration_fraction=0.3), comm=MPI.COMM_WORLD)
+        except SimulationStopped as again:  # keep what was done, say so
+            log.warning("chain %s %s %.0f m/s: stopped again: %s", name, plasticity, v_m_s, again)
+            r = again.partial
     log.info("chain %s %s %.0f m/s: E_K %s, F_out %s, W_p %.3f, %d cells, %d steps, energy error %.1e, %.0f s", name,
              plasticity, v_m_s, r.E_K, r.F_out_kN, (r.plastic_work_J or 0.0) / r.KE_in_J, r.elements, r.steps,
              r.energy_error, time.perf_counter() - start)
     return {"chain": name, "plasticity": plasticity, "v_m_s": v_m_s, "E_K": r.E_K, "F_out_kN": r.F_out_kN,
             "t_F_out_us": r.t_F_out_us, "plastic_fraction": (r.plastic_work_J or 0.0) / r.KE_in_J,
             "max_plastic_strain": r.max_plastic_strain or 0.0, "energy_error": r.energy_error,
-            "penalty_factor": r.problem.penalty_factor,
+            "max_penetration_fraction": r.problem.max_penetration_fraction,
             "head_v_end_m_s": float(r.head_v_m_s[-1]), "cells": r.elements, "steps": r.steps,
+            "stopped": bool(r.warnings and "stopped" in r.warnings[-1]),
             "t_us": r.t_us, "head_v_m_s": r.head_v_m_s}
 
 
@@ -345,12 +350,39 @@ def chain_figures(rows: list[dict], directory: Path) -> None:
     plt.close(fig)
 
 
+def write_chain(rows: list[dict], directory: Path, name: str) -> None:
+    """chain_<name>.csv (the scalars) and chain_<name>_head_velocity.npz (t_us, v_m_s per run)."""
+    _write_csv(directory / f"chain_{name}.csv", [{k: v for k, v in r.items() if k not in ("t_us", "head_v_m_s")}
+                                                 for r in rows])
+    np.savez(directory / f"chain_{name}_head_velocity.npz",
+             **{f"{r['plasticity']}_{r['v_m_s']:g}": np.column_stack([r["t_us"], r["head_v_m_s"]]) for r in rows})
+
+
+def read_chains(directory: Path) -> list[dict]:
+    """The rows of every chain_<name>.csv in ``directory`` with their head-velocity series."""
+    rows = []
+    for name in CHAIN_SPEEDS:
+        path = directory / f"chain_{name}.csv"
+        if not path.is_file():
+            continue
+        series = np.load(directory / f"chain_{name}_head_velocity.npz")
+        with open(path) as fh:
+            for row in csv.DictReader(fh):
+                out = {k: (float(v) if v not in ("", "None") and k not in ("chain", "plasticity", "stopped") else
+                           (None if v in ("", "None") else v)) for k, v in row.items()}
+                th = series[f"{out['plasticity']}_{out['v_m_s']:g}"]
+                out["t_us"], out["head_v_m_s"] = th[:, 0], th[:, 1]
+                rows.append(out)
+    return rows
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--part", choices=("onset", "restitution", "chain", "all"), default="all")
     parser.add_argument("--quick", action="store_true", help="three speeds, coarser meshes (a smoke run)")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     parser.add_argument("--calibration", type=Path, default=CALIBRATION)
+    parser.add_argument("--chains", nargs="+", choices=tuple(CHAIN_SPEEDS), default=tuple(CHAIN_SPEEDS))
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
     args.out.mkdir(parents=True, exist_ok=True)
@@ -374,18 +406,11 @@ def main(argv=None) -> int:
                     log.info("wrote %s", write_calibration(rows, pair, law, args.calibration, command=command))
         restitution_figure(all_rows, args.out / "restitution.png")
     if args.part in ("chain", "all"):
-        rows = []
-        for name, speeds in CHAIN_SPEEDS.items():
-            speeds = speeds[-2:] if args.quick else speeds
-            for plasticity in ("none", "johnson-cook"):
-                for v in speeds:
-                    rows.append(chain_run(name, v, plasticity))
-        _write_csv(args.out / "chain.csv", [{k: v for k, v in r.items() if k not in ("t_us", "head_v_m_s")}
-                                            for r in rows])
-        np.savez(args.out / "chain_head_velocity.npz",
-                 **{f"{r['chain']}_{r['plasticity']}_{r['v_m_s']:g}": np.column_stack([r["t_us"], r["head_v_m_s"]])
-                    for r in rows})
-        chain_figures(rows, args.out)
+        for name in args.chains:
+            speeds = CHAIN_SPEEDS[name][-2:] if args.quick else CHAIN_SPEEDS[name]
+            rows = [chain_run(name, v, plasticity) for v in speeds for plasticity in ("none", "johnson-cook")]
+            write_chain(rows, args.out, name)
+        chain_figures(read_chains(args.out), args.out)
     return 0
 
 
