@@ -57,6 +57,29 @@ from .flow_stress import LINEAR, FlowLaw, flow_stress
 #: Newton iterations and relative tolerance (on g/q*, and on the bracket) of the Johnson–Cook return.
 MAX_ITERATIONS = 60
 TOLERANCE = 1e-11
+#: Below this Δε̄/ε̄ the JC return expands (1 + Δε̄/ε̄)ⁿ instead of calling a power (:func:`jc_near`).
+SERIES_LIMIT = 1e-2
+
+
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def jc_near(params, ebar, bn, x, dt):
+    """Johnson–Cook (σ_y, ∂σ_y/∂Δε̄) at ε̄ + x for x ≤ SERIES_LIMIT·ε̄ without a power: with
+    bn = B ε̄ⁿ and r = x/ε̄, (1 + r)ⁿ = Σ_{k ≤ 4} C(n, k) rᵏ + O(r⁵) (the r⁵ term is < 1e-10·B ε̄ⁿ
+    for r ≤ 1e-2 and 0 < n < 5, below the return's tolerance). Rate factor as in flow_stress."""
+    A, n, C, rate0 = params[0], params[2], params[3], params[4]
+    r = x / ebar
+    c2 = 0.5 * n * (n - 1.0)
+    c3 = c2 * (n - 2.0) / 3.0
+    c4 = c3 * (n - 3.0) / 4.0
+    static = A + bn * (1.0 + r * (n + r * (c2 + r * (c3 + r * c4))))
+    dstatic = bn / ebar * (n + r * (2.0 * c2 + r * (3.0 * c3 + r * 4.0 * c4)))
+    factor, dfactor = 1.0, 0.0
+    if C > 0.0 and x > 0.0:
+        ratio = x / (dt * rate0)
+        if ratio > 1.0:
+            factor = 1.0 + C * math.log(ratio)
+            dfactor = C / x
+    return static * factor, dstatic * factor + static * dfactor
 
 
 @numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
@@ -75,8 +98,12 @@ def plastic_increment(q_trial, ebar, sy0, h0, mu, code, params, dt):
     x = (q_trial - sy0) / (3.0 * mu + h0) if h0 < math.inf else hi
     if not 0.0 < x <= hi:
         x = hi
+    bn = sy0 - params[0]  # B ε̄ⁿ of the cached static flow stress
     for _ in range(MAX_ITERATIONS):
-        sy, dsy = flow_stress(code, params, ebar, x, dt)
+        if ebar > 0.0 and x < SERIES_LIMIT * ebar:
+            sy, dsy = jc_near(params, ebar, bn, x, dt)
+        else:
+            sy, dsy = flow_stress(code, params, ebar, x, dt)
         g = q_trial - 3.0 * mu * x - sy
         if g > 0.0:
             lo = x
@@ -105,6 +132,9 @@ def static_flow_stress(code, params, ebar, sy_end, d, dt):
 @numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def return_map(s, eps_p, c, k, ebar, sy0, h0, mu, code, params, dt):
     """Radial return of the trial deviator ``s`` (n_comp,) against ε_p = eps_p[c, k] (updated in place).
+
+    The reference form (the closed-form tests check it); the cell loops below do the same
+    arithmetic on scalars (a scratch array there made the plastic cells 5× slower: measured).
 
     ``sy0``, ``h0``: the point's static flow stress σ_y(ε̄, rate 0) and its slope at the start of the step. ``s`` is
     turned into the final deviator. Tensor components: the last ones after the three normal ones
@@ -138,7 +168,6 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
     |dev ε|² ≤ it. Returns the number of points that yielded this step.
     """
     yielded = 0
-    s = np.empty(4)
     third = 1.0 / 3.0
     s00, s01, s02 = shape[0, 0], shape[0, 1], shape[0, 2]
     s10, s11, s12 = shape[1, 0], shape[1, 1], shape[1, 2]
@@ -166,32 +195,37 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
             ett = (shape[q, 0] * ur0 + shape[q, 1] * ur1 + shape[q, 2] * ur2) * inv_r[c, q]
             mean = (err + ezz + ett) * third
             e0, e1, e2 = err - mean, ezz - mean, ett - mean
-            if plastic[c] == 0:
-                if e0 * e0 + e1 * e1 + e2 * e2 + 2.0 * erz * erz <= elastic_limit_sq:
-                    continue
-            s[0] = 2.0 * mu * (e0 - eps_p[c, q, 0])
-            s[1] = 2.0 * mu * (e1 - eps_p[c, q, 1])
-            s[2] = 2.0 * mu * (e2 - eps_p[c, q, 2])
-            s[3] = 2.0 * mu * (erz - eps_p[c, q, 3])
-            d, sy = return_map(s, eps_p, c, q, ebar[c, q], yield_stress[c, q], slope[c, q], mu, code, params, dt)
-            if d > 0.0:
-                ebar[c, q] += d
-                yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
-                work[c] += sy * d * weight[c, q]
-                plastic[c] = 1
-                yielded += 1
-        if plastic[c] == 0:
-            continue
-        for q in range(3):
+            if plastic[c] == 0 and e0 * e0 + e1 * e1 + e2 * e2 + 2.0 * erz * erz <= elastic_limit_sq:
+                continue
             p0, p1, p2, p3 = eps_p[c, q, 0], eps_p[c, q, 1], eps_p[c, q, 2], eps_p[c, q, 3]
+            t0, t1, t2, t3 = 2.0 * mu * (e0 - p0), 2.0 * mu * (e1 - p1), 2.0 * mu * (e2 - p2), 2.0 * mu * (erz - p3)
+            qq = 1.5 * (t0 * t0 + t1 * t1 + t2 * t2 + 2.0 * t3 * t3)
+            sy0 = yield_stress[c, q]
+            if qq > sy0 * sy0:  # plastic flow (radial return, module docstring)
+                qt = math.sqrt(qq)
+                d, sy = plastic_increment(qt, ebar[c, q], sy0, slope[c, q], mu, code, params, dt)
+                if d > 0.0:
+                    flow = 1.5 * d / qt
+                    p0 += flow * t0
+                    p1 += flow * t1
+                    p2 += flow * t2
+                    p3 += flow * t3
+                    eps_p[c, q, 0], eps_p[c, q, 1], eps_p[c, q, 2], eps_p[c, q, 3] = p0, p1, p2, p3
+                    ebar[c, q] += d
+                    yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
+                    work[c] += sy * d * weight[c, q]
+                    plastic[c] = 1
+                    yielded += 1
             if p0 == 0.0 and p1 == 0.0 and p2 == 0.0 and p3 == 0.0:
                 continue
-            a = 2.0 * mu * weight[c, q]
+            a = 2.0 * mu * weight[c, q]  # f −= Bᵀ(2μ ε_p) w at this point
             hoop = inv_r[c, q] * p2
-            for i in range(3):
-                n = cells[c, i]
-                f[2 * n] -= a * (grad[c, i, 0] * p0 + shape[q, i] * hoop + grad[c, i, 1] * p3)
-                f[2 * n + 1] -= a * (grad[c, i, 1] * p1 + grad[c, i, 0] * p3)
+            f[2 * n0] -= a * (g00 * p0 + shape[q, 0] * hoop + g01 * p3)
+            f[2 * n0 + 1] -= a * (g01 * p1 + g00 * p3)
+            f[2 * n1] -= a * (g10 * p0 + shape[q, 1] * hoop + g11 * p3)
+            f[2 * n1 + 1] -= a * (g11 * p1 + g10 * p3)
+            f[2 * n2] -= a * (g20 * p0 + shape[q, 2] * hoop + g21 * p3)
+            f[2 * n2 + 1] -= a * (g21 * p1 + g20 * p3)
     return yielded
 
 
@@ -202,44 +236,58 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plast
 
     grad (n, 4, 3) ∂N_i/∂x; volume (n,); eps_p (n, 1, 6) in (xx, yy, zz, xy, yz, xz)."""
     yielded = 0
-    s = np.empty(6)
-    eps = np.empty(6)
+    third = 1.0 / 3.0
     for c in range(cells.shape[0]):
-        for k in range(6):
-            eps[k] = 0.0
+        xx = yy = zz = xy = yz = xz = 0.0
         for i in range(4):
             n = cells[c, i]
             ux, uy, uz = u[3 * n], u[3 * n + 1], u[3 * n + 2]
-            eps[0] += grad[c, i, 0] * ux
-            eps[1] += grad[c, i, 1] * uy
-            eps[2] += grad[c, i, 2] * uz
-            eps[3] += 0.5 * (grad[c, i, 1] * ux + grad[c, i, 0] * uy)
-            eps[4] += 0.5 * (grad[c, i, 2] * uy + grad[c, i, 1] * uz)
-            eps[5] += 0.5 * (grad[c, i, 2] * ux + grad[c, i, 0] * uz)
-        mean = (eps[0] + eps[1] + eps[2]) / 3.0
-        for k in range(3):
-            eps[k] -= mean
-        if plastic[c] == 0:
-            norm = eps[0] ** 2 + eps[1] ** 2 + eps[2] ** 2 + 2.0 * (eps[3] ** 2 + eps[4] ** 2 + eps[5] ** 2)
-            if norm <= elastic_limit_sq:
-                continue
-        for k in range(6):
-            s[k] = 2.0 * mu * (eps[k] - eps_p[c, 0, k])
-        d, sy = return_map(s, eps_p, c, 0, ebar[c, 0], yield_stress[c, 0], slope[c, 0], mu, code, params, dt)
-        if d > 0.0:
-            ebar[c, 0] += d
-            yield_stress[c, 0], slope[c, 0] = static_flow_stress(code, params, ebar[c, 0], sy, d, dt)
-            work[c] += sy * d * volume[c]
-            plastic[c] = 1
-            yielded += 1
+            gx, gy, gz = grad[c, i, 0], grad[c, i, 1], grad[c, i, 2]
+            xx += gx * ux
+            yy += gy * uy
+            zz += gz * uz
+            xy += 0.5 * (gy * ux + gx * uy)
+            yz += 0.5 * (gz * uy + gy * uz)
+            xz += 0.5 * (gz * ux + gx * uz)
+        mean = (xx + yy + zz) * third
+        xx -= mean
+        yy -= mean
+        zz -= mean
+        if plastic[c] == 0 and xx * xx + yy * yy + zz * zz + 2.0 * (xy * xy + yz * yz + xz * xz) <= elastic_limit_sq:
+            continue
+        p0, p1, p2 = eps_p[c, 0, 0], eps_p[c, 0, 1], eps_p[c, 0, 2]
+        p3, p4, p5 = eps_p[c, 0, 3], eps_p[c, 0, 4], eps_p[c, 0, 5]
+        t0, t1, t2 = 2.0 * mu * (xx - p0), 2.0 * mu * (yy - p1), 2.0 * mu * (zz - p2)
+        t3, t4, t5 = 2.0 * mu * (xy - p3), 2.0 * mu * (yz - p4), 2.0 * mu * (xz - p5)
+        qq = 1.5 * (t0 * t0 + t1 * t1 + t2 * t2 + 2.0 * (t3 * t3 + t4 * t4 + t5 * t5))
+        sy0 = yield_stress[c, 0]
+        if qq > sy0 * sy0:
+            qt = math.sqrt(qq)
+            d, sy = plastic_increment(qt, ebar[c, 0], sy0, slope[c, 0], mu, code, params, dt)
+            if d > 0.0:
+                flow = 1.5 * d / qt
+                p0 += flow * t0
+                p1 += flow * t1
+                p2 += flow * t2
+                p3 += flow * t3
+                p4 += flow * t4
+                p5 += flow * t5
+                eps_p[c, 0, 0], eps_p[c, 0, 1], eps_p[c, 0, 2] = p0, p1, p2
+                eps_p[c, 0, 3], eps_p[c, 0, 4], eps_p[c, 0, 5] = p3, p4, p5
+                ebar[c, 0] += d
+                yield_stress[c, 0], slope[c, 0] = static_flow_stress(code, params, ebar[c, 0], sy, d, dt)
+                work[c] += sy * d * volume[c]
+                plastic[c] = 1
+                yielded += 1
         if plastic[c] == 0:
             continue
         a = 2.0 * mu * volume[c]
         for i in range(4):
             n = cells[c, i]
-            f[3 * n] -= a * (grad[c, i, 0] * eps_p[c, 0, 0] + grad[c, i, 1] * eps_p[c, 0, 3] + grad[c, i, 2] * eps_p[c, 0, 5])
-            f[3 * n + 1] -= a * (grad[c, i, 1] * eps_p[c, 0, 1] + grad[c, i, 0] * eps_p[c, 0, 3] + grad[c, i, 2] * eps_p[c, 0, 4])
-            f[3 * n + 2] -= a * (grad[c, i, 2] * eps_p[c, 0, 2] + grad[c, i, 1] * eps_p[c, 0, 4] + grad[c, i, 0] * eps_p[c, 0, 5])
+            gx, gy, gz = grad[c, i, 0], grad[c, i, 1], grad[c, i, 2]
+            f[3 * n] -= a * (gx * p0 + gy * p3 + gz * p5)
+            f[3 * n + 1] -= a * (gy * p1 + gx * p3 + gz * p4)
+            f[3 * n + 2] -= a * (gz * p2 + gy * p4 + gx * p5)
     return yielded
 
 
