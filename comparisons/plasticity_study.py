@@ -245,10 +245,14 @@ def chain_run(name: str, v_m_s: float, plasticity: str) -> dict:
 
     try:
         r = run_problem(problem, comm=MPI.COMM_WORLD)
-    except SimulationStopped as stop:  # an interstitial contact over its penetration limit: once more, 3× the limit
-        log.warning("chain %s %s %.0f m/s: %s; again with max_penetration_fraction 0.3", name, plasticity, v_m_s, stop)
+    except SimulationStopped as stop:
+        # the decorated chain's tail-wall and interstitial contacts exceed the default limit (0.1 of
+        # their Hertz overlap at the hard-sphere cascade speed) on this mesh, elastic as well as
+        # plastic: once more with the limit at the whole Hertz overlap (the penalty compliance is
+        # then part of the answer; the run is marked in max_penetration_fraction)
+        log.warning("chain %s %s %.0f m/s: %s; again with max_penetration_fraction 1", name, plasticity, v_m_s, stop)
         try:
-            r = run_problem(problem.replace(max_penetration_fraction=0.3), comm=MPI.COMM_WORLD)
+            r = run_problem(problem.replace(max_penetration_fraction=1.0), comm=MPI.COMM_WORLD)
         except SimulationStopped as again:  # keep what was done, say so
             log.warning("chain %s %s %.0f m/s: stopped again: %s", name, plasticity, v_m_s, again)
             r = again.partial
@@ -258,7 +262,8 @@ def chain_run(name: str, v_m_s: float, plasticity: str) -> dict:
     return {"chain": name, "plasticity": plasticity, "v_m_s": v_m_s, "E_K": r.E_K, "F_out_kN": r.F_out_kN,
             "t_F_out_us": r.t_F_out_us, "plastic_fraction": (r.plastic_work_J or 0.0) / r.KE_in_J,
             "max_plastic_strain": r.max_plastic_strain or 0.0, "energy_error": r.energy_error,
-            "max_penetration_fraction": r.problem.max_penetration_fraction,
+            "max_penetration_limit": r.problem.max_penetration_fraction,
+            "max_penetration_fraction": r.max_penetration_fraction,
             "head_v_end_m_s": float(r.head_v_m_s[-1]), "cells": r.elements, "steps": r.steps,
             "stopped": bool(r.warnings and "stopped" in r.warnings[-1]),
             "t_us": r.t_us, "head_v_m_s": r.head_v_m_s}
