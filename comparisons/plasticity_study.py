@@ -329,7 +329,7 @@ def chain_figures(rows: list[dict], directory: Path) -> None:
             axes[1].plot(v, [r["F_out_kN"] / r["v_m_s"] ** 1.2 if r["F_out_kN"] else np.nan for r in sel], style,
                          color=color, label=label)
     axes[0].set_ylabel("E_K (tail KE peak / KE_in)")
-    axes[1].set_ylabel("F_out / v^1.2 (kN/(m/s)^1.2; elastic Hertz scaling is flat)")
+    axes[1].set_ylabel("F_out / v0^1.2 (kN/(m/s)^1.2; Hertz: flat)")
     for ax in axes:
         ax.set_xscale("log")
         ax.set_xlabel("impact speed (m/s)")
