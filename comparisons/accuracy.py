@@ -1,6 +1,6 @@
 """``taperchain accuracy``: error against cost for every solver knob.
 
-    taperchain accuracy [--part discrete|meshes|fem] [--quick] [--out DIR]
+    taperchain accuracy [--part discrete|fem|meshes] [--quick] [--out DIR] [--report]
 
 Question: how accurate are E_K, F_out and the energy balance for a given time
 step or tolerance, and which integrator reaches a given accuracy cheapest?
@@ -11,6 +11,8 @@ The FEM part (fem/accuracy.py) varies h_contact, the penalty factor and
 dt_safety one at a time on the seed's Fig. 4.4 chain and measures the
 head-velocity RMS error and the first contact's duration error against a
 refined reference, with each run's wall time. Parts are listed in :data:`PARTS`.
+``--report`` gathers them on one page (comparisons/accuracy_report.py: error
+against wall time for every knob, the cheapest setting for each target accuracy).
 
 Writes (through a staged directory: all files or none) ``accuracy_discrete.csv``,
 ``orders_discrete.csv``, ``verdict_discrete.csv``, ``auto_timestep.csv``,
@@ -36,6 +38,13 @@ def _write_rows(path: Path, rows: list[dict], columns: list[str]) -> None:
         writer.writerow(columns)
         for row in rows:
             writer.writerow(["" if row.get(c) is None else row.get(c) for c in columns])
+
+
+def _report(path: Path, lines: list[str]) -> str:
+    """Write the report ``lines`` to ``path``; returns its text."""
+    text = "\n".join(lines) + "\n"
+    atomic_write_text(path, text)
+    return text
 
 
 def _fmt(x, spec=".2e") -> str:
@@ -97,9 +106,7 @@ def discrete_part(stage: Path, *, quick: bool) -> str:
             verdict = "ok" if a["difference"] <= A.AUTO_TIMESTEP_TOLERANCE else \
                 f"FAILS: needs fraction ≤ {a['fraction_needed']:.3g} (1/{1 / a['fraction_needed']:.0f})"
             lines.append(f"- {a['scene']}: dt {a['dt_us']:.4g} µs, |ΔE_K| = {a['difference']:.2e}: {verdict}")
-    text = "\n".join(lines) + "\n"
-    atomic_write_text(stage / "accuracy_discrete.txt", text)
-    return text
+    return _report(stage / "accuracy_discrete.txt", lines)
 
 
 def meshes_part(stage: Path, *, quick: bool) -> str:
@@ -121,9 +128,7 @@ def meshes_part(stage: Path, *, quick: bool) -> str:
     for r in rows:
         lines.append(f"| {r['contact_scale']:g} | {r['bulk_scale']:g} | {r['cells']} | {r['volume_error_max']:.2e} | "
                      f"{r['across_min']:.1f} | {r['mesh_s']:.2f} |")
-    text = "\n".join(lines) + "\n"
-    atomic_write_text(stage / "accuracy_meshes.txt", text)
-    return text
+    return _report(stage / "accuracy_meshes.txt", lines)
 
 
 def fem_part(stage: Path, *, quick: bool) -> str:
@@ -152,9 +157,7 @@ def fem_part(stage: Path, *, quick: bool) -> str:
     for r in rows:
         lines.append(f"| {r['setting']} | {r['value']:g} | {_fmt(r['rms_head_v_over_v0'])} | "
                      f"{_fmt(r['contact_time_error'], '+.2e')} | {r['wall_s']:.2f} | {r['cells']} | {r['dt_us']:.3g} |")
-    text = "\n".join(lines) + "\n"
-    atomic_write_text(stage / "accuracy_fem.txt", text)
-    return text
+    return _report(stage / "accuracy_fem.txt", lines)
 
 
 def _plot_fem(rows: list, path: Path) -> None:
@@ -194,12 +197,26 @@ def add_arguments(parser) -> None:
                         help="which part to run (repeatable; default: all available)")
     parser.add_argument("--quick", action="store_true", help="short ladders and a cheaper reference (a smoke run)")
     parser.add_argument("--out", metavar="DIR", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    parser.add_argument("--report", action="store_true",
+                        help="also accuracy_report.html/.md: every knob's error against wall time on one page, "
+                             "and the cheapest setting for each target accuracy")
 
 
 def main(args) -> int:
+    import shlex
+
     parts = args.part or list(PARTS)
+    texts = {}
     with staged_directory(args.out) as stage:
         for part in parts:
-            print(PARTS[part](stage, quick=args.quick), end="")
-    print(f"taperchain accuracy: wrote {args.out}")
+            texts[part] = PARTS[part](stage, quick=args.quick)
+            print(texts[part], end="")
+        if args.report:
+            from .accuracy_report import gather, write_report
+
+            argv = ["taperchain", "accuracy"] + [a for p in (args.part or []) for a in ("--part", p)]
+            argv += (["--quick"] if args.quick else []) + ["--out", str(args.out), "--report"]
+            write_report(stage, gather(stage), command=shlex.join(argv), texts=texts)
+    print(f"taperchain accuracy: wrote {args.out}" + (f" (report: {Path(args.out) / 'accuracy_report.html'})"
+                                                      if args.report else ""))
     return 0
