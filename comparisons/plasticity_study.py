@@ -319,8 +319,8 @@ def chain_figures(rows: list[dict], directory: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for name, color in (("simple", "C0"), ("decorated", "C1")):
         for plasticity, style in (("none", "o--"), ("johnson-cook", "s-")):
-            sel = sorted((r for r in rows if r["chain"] == name and r["plasticity"] == plasticity),
-                         key=lambda r: r["v_m_s"])
+            sel = sorted((r for r in rows if r["chain"] == name and r["plasticity"] == plasticity
+                          and str(r.get("stopped")) != "True"), key=lambda r: r["v_m_s"])  # stopped runs: table only
             if not sel:
                 continue
             label = f"{name}, {'elastic' if plasticity == 'none' else 'elastic-plastic (JC)'}"
