@@ -59,7 +59,7 @@ SPEEDS = {"sphere_wall": (0.3, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 50.0, 70.0,
 #: (label, FemProblem.plasticity, rate): the laws of the restitution study.
 LAWS = (("johnson-cook", "johnson-cook", False), ("johnson-cook+rate", "johnson-cook", True),
         ("linear", "linear", False))
-CHAIN_SPEEDS = {"simple": (1.0, 3.0, 10.0, 30.0, 100.0), "decorated": (10.0, 30.0, 100.0, 3.0)}
+CHAIN_SPEEDS = {"simple": (1.0, 3.0, 10.0, 30.0, 100.0), "decorated": (10.0, 30.0, 100.0, 3.0, 1.0)}
 #: Chain runs last CHAIN_DURATION_US·(10 m/s / v)^0.2 (Hertz contact times scale as v^−1/5).
 CHAIN_DURATION_US = 100.0
 
