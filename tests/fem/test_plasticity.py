@@ -180,6 +180,33 @@ def test_yield_onset_is_where_hertz_puts_it():
     assert onset_velocity == pytest.approx(v_exact, rel=0.10)
 
 
+def test_first_yield_is_below_the_surface_on_the_axis_where_hertz_puts_it():
+    # Hertz (Johnson eq. 3.45, ν = 0.342): the von Mises stress is largest on the axis at z ≈ 0.49 a
+    # below the contact. Step a sphere at 2 V_y until the first point yields and find it.
+    R = 5.0
+    E_star = TI6AL4V.plane_modulus_GPa
+    a_y = hertz.contact_radius_mm(R, R * (math.pi * hertz.P_Y_OVER_Y * SY0 / (2 * E_star)) ** 2)
+    model = FemModel(FemProblem(radii_mm=(R,), tail_wall="rigid", velocity_m_s=0.39, plasticity="linear",
+                                h_contact_mm=a_y / 8, duration_us=20.0), MPI.COMM_WORLD)
+    it, plastic = model.integrator, model.plastic
+    while not plastic.plastic.any():
+        it.advance(20)
+        assert it.t_us < 20.0
+    g = plastic.geometry
+    c, q = np.unravel_index(np.argmax(plastic.ebar), plastic.ebar.shape)
+    r_q = g.shape[q] @ model.layout.coords[g.cells[c], 0]  # the point (reference coordinates)
+    z_q = g.shape[q] @ model.layout.coords[g.cells[c], 1]
+    depth = 2.0 * R - z_q  # the tail wall is at z = 2R (the sphere's far pole)
+    # the contact radius at first yield from the penalty force: F = 4/3 E* √R δ^{3/2}, a = √(R δ)
+    force = float(it.contact_force[0])
+    delta = (3 * force / (4 * E_star * math.sqrt(R))) ** (2 / 3)
+    a = math.sqrt(R * delta)
+    print(f"first yield at r = {r_q / a:.3f} a, depth {depth / a:.3f} a (Hertz: 0, 0.49 a); a = {a:.4f} mm, "
+          f"h = {a_y / 8:.4f} mm")
+    # measured: r = 0.12 a, depth 0.498 a (the points are a/8-sized cells' quadrature points)
+    assert r_q < 0.2 * a and 0.35 * a < depth < 0.65 * a
+
+
 def impact(v_m_s: float, kind: str = "johnson-cook", *, pair: bool = False, divisions: float = 6.0, **extra):
     """One sphere (R = 5 mm) on a rigid wall, or two equal spheres, at v: (e, result)."""
     R = 5.0
