@@ -1,6 +1,7 @@
 """Speed of the FEM core, as ratios measured in one run (not a test; the machine is shared).
 
     python -m fem.bench            # prints the dict of :func:`run_bench` as JSON
+    python -m fem.bench --plastic  # only :func:`plastic_ratio`
 
 * :func:`kernel_ratios`: per element-step, on one mesh, the baselines
   ``dolfinx.fem.assemble_vector`` of the internal-force form a(u_h, v) every step
@@ -9,6 +10,9 @@
   internal force (block-CSR K·u, :mod:`fem.sparse`) + contact
   (:mod:`fem.contact_kernels`), and a whole integrator step. Each figure is the
   best of several repeats (the least disturbed by other load).
+* :func:`plastic_ratio`: per element-step, in one run, the J2 internal force (K·u plus the
+  radial-return correction, :mod:`fem.plasticity`) against the elastic K·u at the same u, both timed
+  at every step of a sphere hitting a rigid wall at 30 m/s up to the peak compression; target ≤ 2.
 * :func:`chain_wall_time`: the seed Fig. 4.4 chain over 200 µs, wall time of
   ``run_problem`` (meshing included), against the 2-minute target.
 * :func:`parallel_speedup`: a 3-D quarter model's step loop on 1 and on 2 MPI
@@ -106,6 +110,66 @@ def kernel_ratios(problem: FemProblem = FIG44.replace(duration_us=1.0), *, comm=
     }
 
 
+#: The plastic benchmark: a sphere on a rigid wall at 30 m/s, Johnson–Cook, to the peak compression (≈ 7 µs).
+PLASTIC = FemProblem(radii_mm=(5.0,), tail_wall="rigid", velocity_m_s=30.0, plasticity="johnson-cook",
+                     h_contact_mm=0.04, h_bulk_mm=0.3, duration_us=7.0, sample_interval_us=1.0)
+
+
+class _TimedForces:
+    """An InternalForce that, every step, times the elastic K·u (into a scratch array) and then the
+    plastic force (the one the integrator uses), each with perf_counter: both at the same u, in the run."""
+
+    def __init__(self, plastic):
+        self.plastic = plastic
+        self.scratch = None
+        self.seconds = {"elastic_force": 0.0, "plastic_force": 0.0}
+        self.calls = 0
+
+    def force(self, u, out):
+        if self.scratch is None:
+            self.scratch = np.zeros_like(out)
+        t0 = time.perf_counter()
+        self.plastic.elastic.force(u, self.scratch)
+        t1 = time.perf_counter()
+        self.plastic.force(u, out)
+        t2 = time.perf_counter()
+        self.seconds["elastic_force"] += t1 - t0
+        self.seconds["plastic_force"] += t2 - t1
+        self.calls += 1
+
+    def energy(self, u):
+        return self.plastic.energy(u)
+
+
+#: The same on the N = 5, q = 0.07 chain at 30 m/s over 40 µs (CI chain mesh): a few % of the cells yield.
+PLASTIC_CHAIN = FemProblem(radii_mm=tuple(5.0 * 0.93**i for i in range(5)), tail_wall="rigid", velocity_m_s=30.0,
+                           plasticity="johnson-cook", h_contact_mm=0.1, duration_us=40.0, sample_interval_us=1.0)
+
+
+def plastic_ratio(problem: FemProblem = PLASTIC, *, comm=None) -> dict:
+    """Cost per element-step of the plastic internal force against the elastic K·u, timed at every step of
+    one run (serial) from the impact to the peak compression (the plastic zone growing)."""
+    from mpi4py import MPI
+
+    from .run import FemModel
+
+    model = FemModel(problem, comm or MPI.COMM_SELF)
+    it = model.integrator
+    plastic = model.plastic
+    it.advance(20)  # compiled
+    timed = _TimedForces(plastic)
+    it.internal = timed
+    steps = int(round(problem.duration_us / model.dt))
+    it.advance(steps)
+    cells = model.elements
+    per = {k: 1e9 * v / (cells * timed.calls) for k, v in timed.seconds.items()}
+    return {"cells": cells, "steps": timed.calls, "plastic_cells_at_end": int(plastic.plastic.sum()),
+            "points": int(plastic.ebar.size), "plastic_points_at_end": int((plastic.ebar > 0).sum()),
+            "max_plastic_strain": plastic.max_plastic_strain(), "ns_per_element_step": per,
+            "plastic_over_elastic": timed.seconds["plastic_force"] / timed.seconds["elastic_force"],
+            "target": 2.0}
+
+
 def chain_wall_time(problem: FemProblem = FIG44_TIMING, *, comm=None) -> dict:
     """Wall time of the whole run of ``problem`` (mesh to result) against the 120 s target."""
     from mpi4py import MPI
@@ -154,12 +218,16 @@ def parallel_speedup(problem: FemProblem = QUARTER, *, ranks: int = 2, workdir: 
 
 
 def run_bench(*, quick: bool = False) -> dict:
-    """Everything above in one run (``quick``: fewer repeats, a 20 µs chain, a smaller quarter model)."""
+    """Everything above in one run (``quick``: fewer repeats, a 20 µs chain, a smaller quarter model,
+    the plastic benchmark to 3 µs)."""
     if quick:
         return {"kernels": kernel_ratios(repeats=3, inner=10),
+                "plastic": plastic_ratio(PLASTIC.replace(duration_us=3.0)),
                 "chain_20us": chain_wall_time(FIG44_TIMING.replace(duration_us=20.0)),
                 "quarter_2_ranks": parallel_speedup(QUARTER.replace(h_contact_mm=0.1, h_bulk_mm=0.6, duration_us=2.0))}
-    return {"kernels": kernel_ratios(), "chain_200us": chain_wall_time(), "quarter_2_ranks": parallel_speedup()}
+    return {"kernels": kernel_ratios(), "plastic": plastic_ratio(), "plastic_chain": plastic_ratio(PLASTIC_CHAIN),
+            "chain_200us": chain_wall_time(),
+            "quarter_2_ranks": parallel_speedup()}
 
 
 def format_report(result: dict) -> str:
@@ -179,6 +247,15 @@ def format_report(result: dict) -> str:
     lines.append(f"- Fig. 4.4 chain ({name[6:]}, h_contact 0.1 mm): {c['wall_s']:.1f} s wall, {c['kernel_s']:.1f} s "
                  f"in the step loop, {c['steps']} steps × {c['cells']} cells "
                  + (f"(target ≤ 120 s: {c['wall_over_target']:.2f} of it)" if name == "chain_200us" else "(quick)"))
+    for key, what in (("plastic", "sphere on a rigid wall, 30 m/s"), ("plastic_chain", "N = 5 chain, 30 m/s")):
+        if key not in result:
+            continue
+        p = result[key]
+        ns = p["ns_per_element_step"]
+        lines.append(f"- J2 plasticity ({what}, {p['cells']} cells, {p['steps']} steps, "
+                     f"{p['plastic_cells_at_end']} cells plastic at the end): internal force "
+                     f"{ns['plastic_force']:.3g} ns vs elastic K·u {ns['elastic_force']:.3g} ns per element-step = "
+                     f"{p['plastic_over_elastic']:.2f}× (target ≤ {p['target']:g})")
     q = result["quarter_2_ranks"]
     lines.append(f"- 3-D quarter model, {q['cells']} cells: 2 ranks {q['speedup']:.2f}× the speed of 1 rank "
                  f"(target ≥ 1.7); same answer: {q['same_answer']}")
@@ -188,5 +265,8 @@ def format_report(result: dict) -> str:
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--worker":
         _worker(json.loads(sys.argv[2]), sys.argv[3])
+    elif len(sys.argv) > 1 and sys.argv[1] == "--plastic":
+        print(json.dumps({"plastic": plastic_ratio(), "plastic_chain": plastic_ratio(PLASTIC_CHAIN)}, indent=1,
+                         default=float))
     else:
         print(json.dumps(run_bench(), indent=1, default=float))
