@@ -16,5 +16,5 @@ COPPER = Material(
     "Cu", 8.93, 124.0, 0.34,
     johnson_cook=JohnsonCook(A_GPa=0.090, B_GPa=0.292, n=0.31, C=0.025, m=1.09, melt_K=1356.0),
     mie_gruneisen=MieGruneisen(c0_mm_us=3.94, s=1.489, gamma0=2.02),
-    specific_heat_J_mgK=3.83e-7,
+    specific_heat_J_mgK=3.83e-4,
     source="E, ν handbook; JC and c_p Johnson & Cook 1983; MG Steinberg 1996")

@@ -6,5 +6,5 @@ Johnson–Cook or Mie–Grüneisen data (the FEM's plastic effects refuse it).
 """
 from .base import from_seed
 
-SIC = from_seed("SiC", 3.2, 0.003266, 0.14, specific_heat_J_mgK=7.5e-7,
+SIC = from_seed("SiC", 3.2, 0.003266, 0.14, specific_heat_J_mgK=7.5e-4,
                 source="seed Table 1.1 (ρ, D); ν nominal; c_p 750 J/(kg·K) handbook")

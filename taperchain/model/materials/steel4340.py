@@ -15,5 +15,5 @@ STEEL_4340 = Material(
     "steel", 7.83, 200.0, 0.29,
     johnson_cook=JohnsonCook(A_GPa=0.792, B_GPa=0.510, n=0.26, C=0.014, m=1.03, melt_K=1793.0),
     mie_gruneisen=MieGruneisen(c0_mm_us=3.574, s=1.920, gamma0=1.69),
-    specific_heat_J_mgK=4.77e-7,
+    specific_heat_J_mgK=4.77e-4,
     source="Johnson & Cook 1983/1985; MG Steinberg 1996")

@@ -17,5 +17,5 @@ TI6AL4V = from_seed(
     "Ti6Al4V", 4.42, 0.01206, 0.342,
     johnson_cook=JohnsonCook(A_GPa=1.098, B_GPa=1.092, n=0.93, C=0.014, m=1.1, melt_K=1878.0),
     mie_gruneisen=MieGruneisen(c0_mm_us=5.130, s=1.028, gamma0=1.23),
-    specific_heat_J_mgK=5.26e-7,
+    specific_heat_J_mgK=5.26e-4,
     source="seed Table 1.1 (ρ, D), ν 0.342; JC Lesuer 2000; MG Steinberg 1996")
