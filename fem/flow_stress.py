@@ -8,7 +8,8 @@ Johnson–Cook (Johnson & Cook 1983, 7th Int. Symp. Ballistics, The Hague)::
 
     σ_y = (A + B·ε̄_pⁿ)·(1 + C·ln(ε̇*))·(1 − T*ᵐ),   ε̇* = max(ε̇_p/ε̇_0, 1)
 
-Without heating T* = 0 (the thermal factor is 1; issue 13 adds it). The rate
+Without heating T* = 0 (the thermal factor is 1); with it, :func:`thermal_factor` at the
+point's temperature (:mod:`fem.heating`; the kernels pass ``thermal`` = [β/(ρc_p), T_room, T_m, m]). The rate
 factor is its own switch (``rate``): off, C is taken as 0. The clamp
 ε̇* ≥ 1 keeps the factor ≥ 1, as in LS-DYNA's *MAT_015 and Abaqus' JC rate law.
 Inside the return mapping ε̇_p = Δε̄_p/Δt, the plastic rate of the step (so the
@@ -97,3 +98,14 @@ def flow_stress(code, params, ebar, debar, dt):
             factor = 1.0 + C * math.log(ratio)
             dfactor = C / debar
     return static * factor, dstatic * factor + static * dfactor
+
+
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def thermal_factor(T, thermal):
+    """1 − T*ᵐ with T* = (T − T_room)/(T_m − T_room) clamped to [0, 1] (0 at and above melting)."""
+    star = (T - thermal[1]) / (thermal[2] - thermal[1])
+    if star <= 0.0:
+        return 1.0
+    if star >= 1.0:
+        return 0.0
+    return 1.0 - star ** thermal[3]

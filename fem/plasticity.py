@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .flow_stress import LINEAR, FlowLaw, flow_stress
+from .flow_stress import LINEAR, FlowLaw, flow_stress, thermal_factor
 
 #: Newton iterations and relative tolerance (on g/q*, and on the bracket) of the Johnson–Cook return.
 MAX_ITERATIONS = 60
@@ -158,16 +158,19 @@ def return_map(s, eps_p, c, k, ebar, sy0, h0, mu, code, params, dt):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield_stress, slope, plastic, work,
-                        mu, elastic_limit_sq, code, params, dt, f):
+                        mu, elastic_limit_sq, code, params, dt, f, temperature, thermal):
     """One step of the 2-D axisymmetric plastic correction over the cells (rank's own cells).
 
     u : (n_local·2,) displacement (ghosts current); cells (n, 3) local nodes;
     grad (n, 3, 2) ∂N_i/∂(r, z); inv_r, weight (n, 3) 1/r_q and w_q = 2π r_q |det J| ω_q;
     shape (3, 3) N_i at the points. f (n_local·2,) holds K·u and receives −Σ Bᵀ(2μ ε_p)w.
     ``elastic_limit_sq`` = σ_y0²/(6μ²): a point without plastic strain stays elastic while
-    |dev ε|² ≤ it. Returns the number of points that yielded this step.
+    |dev ε|² ≤ it. Returns the number of points that yielded this step. ``temperature`` (n, 3) K and
+    ``thermal`` (:mod:`fem.heating`): adiabatic heating and JC softening; a (0, 0) temperature: isothermal.
     """
     yielded = 0
+    heating = temperature.shape[0] > 0
+    hot = params.copy()  # the JC constants A, B times the point's (1 − T*ᵐ) (heating only)
     third = 1.0 / 3.0
     s00, s01, s02 = shape[0, 0], shape[0, 1], shape[0, 2]
     s10, s11, s12 = shape[1, 0], shape[1, 1], shape[1, 2]
@@ -203,7 +206,12 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
             sy0 = yield_stress[c, q]
             if qq > sy0 * sy0:  # plastic flow (radial return, module docstring)
                 qt = math.sqrt(qq)
-                d, sy = plastic_increment(qt, ebar[c, q], sy0, slope[c, q], mu, code, params, dt)
+                if heating:
+                    theta = thermal_factor(temperature[c, q], thermal)
+                    hot[0], hot[1] = theta * params[0], theta * params[1]
+                    d, sy = plastic_increment(qt, ebar[c, q], sy0, slope[c, q], mu, code, hot, dt)
+                else:
+                    d, sy = plastic_increment(qt, ebar[c, q], sy0, slope[c, q], mu, code, params, dt)
                 if d > 0.0:
                     flow = 1.5 * d / qt
                     p0 += flow * t0
@@ -212,7 +220,13 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
                     p3 += flow * t3
                     eps_p[c, q, 0], eps_p[c, q, 1], eps_p[c, q, 2], eps_p[c, q, 3] = p0, p1, p2, p3
                     ebar[c, q] += d
-                    yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
+                    if heating:  # ΔT = β σ_y Δε̄/(ρ c_p), then the cached flow stress at the new T
+                        temperature[c, q] += thermal[0] * sy * d
+                        theta = thermal_factor(temperature[c, q], thermal)
+                        s_cold, h_cold = flow_stress(code, params, ebar[c, q], 0.0, dt)
+                        yield_stress[c, q], slope[c, q] = theta * s_cold, theta * h_cold
+                    else:
+                        yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
                     work[c] += sy * d * weight[c, q]
                     plastic[c] = 1
                     yielded += 1
@@ -231,11 +245,13 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plastic, work, mu, elastic_limit_sq, code, params,
-                 dt, f):
+                 dt, f, temperature, thermal):
     """The 3-D counterpart of :func:`axisymmetric_update`: P1 tetrahedra, one point per cell.
 
-    grad (n, 4, 3) ∂N_i/∂x; volume (n,); eps_p (n, 1, 6) in (xx, yy, zz, xy, yz, xz)."""
+    grad (n, 4, 3) ∂N_i/∂x; volume (n,); eps_p (n, 1, 6) in (xx, yy, zz, xy, yz, xz); temperature (n, 1) or (0, 0)."""
     yielded = 0
+    heating = temperature.shape[0] > 0
+    hot = params.copy()
     third = 1.0 / 3.0
     for c in range(cells.shape[0]):
         xx = yy = zz = xy = yz = xz = 0.0
@@ -263,7 +279,12 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plast
         sy0 = yield_stress[c, 0]
         if qq > sy0 * sy0:
             qt = math.sqrt(qq)
-            d, sy = plastic_increment(qt, ebar[c, 0], sy0, slope[c, 0], mu, code, params, dt)
+            if heating:
+                theta = thermal_factor(temperature[c, 0], thermal)
+                hot[0], hot[1] = theta * params[0], theta * params[1]
+                d, sy = plastic_increment(qt, ebar[c, 0], sy0, slope[c, 0], mu, code, hot, dt)
+            else:
+                d, sy = plastic_increment(qt, ebar[c, 0], sy0, slope[c, 0], mu, code, params, dt)
             if d > 0.0:
                 flow = 1.5 * d / qt
                 p0 += flow * t0
@@ -275,7 +296,13 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plast
                 eps_p[c, 0, 0], eps_p[c, 0, 1], eps_p[c, 0, 2] = p0, p1, p2
                 eps_p[c, 0, 3], eps_p[c, 0, 4], eps_p[c, 0, 5] = p3, p4, p5
                 ebar[c, 0] += d
-                yield_stress[c, 0], slope[c, 0] = static_flow_stress(code, params, ebar[c, 0], sy, d, dt)
+                if heating:  # ΔT = β σ_y Δε̄/(ρ c_p), then the cached flow stress at the new T
+                    temperature[c, 0] += thermal[0] * sy * d
+                    theta = thermal_factor(temperature[c, 0], thermal)
+                    s_cold, h_cold = flow_stress(code, params, ebar[c, 0], 0.0, dt)
+                    yield_stress[c, 0], slope[c, 0] = theta * s_cold, theta * h_cold
+                else:
+                    yield_stress[c, 0], slope[c, 0] = static_flow_stress(code, params, ebar[c, 0], sy, d, dt)
                 work[c] += sy * d * volume[c]
                 plastic[c] = 1
                 yielded += 1
@@ -416,11 +443,14 @@ class PlasticForce:
 
     elastic : the :class:`fem.elastic.ElasticForce` (its K, vector and ghost exchange);
     layout : :class:`fem.layout.NodeLayout`; n_cells : the rank's own cells (first in cell order);
-    law : :class:`fem.flow_stress.FlowLaw`; dt_us : the time step (for the plastic rate).
+    law : :class:`fem.flow_stress.FlowLaw`; dt_us : the time step (for the plastic rate);
+    heating : adiabatic heating (``self.heating``, a :class:`fem.heating.Heating`; None when off: no
+    temperature state, the isothermal arithmetic).
     After :meth:`force` the state is the state at that u (a second call at the same u changes nothing).
     """
 
-    def __init__(self, elastic, layout, n_cells: int, material, law: FlowLaw, *, dt_us: float, axisymmetric: bool):
+    def __init__(self, elastic, layout, n_cells: int, material, law: FlowLaw, *, dt_us: float, axisymmetric: bool,
+                 heating: bool = False):
         self.elastic = elastic
         self.layout = layout
         self.bs = layout.bs
@@ -441,17 +471,27 @@ class PlasticForce:
         self.cell_body = layout.body[self.geometry.cells[:, 0]] if n else np.zeros(0, np.int32)
         self.n_owned = elastic.n_owned
         self._node_energy = None
+        self.heating = None
+        self._temperature, self._thermal = _isothermal()
+        if heating:
+            from .heating import Heating
+
+            if law.code == LINEAR:
+                raise ValueError("heating softens by Johnson–Cook's (1 − T*ᵐ): it needs the Johnson–Cook law")
+            self.heating = Heating((n, nq), material)
+            self._temperature, self._thermal = self.heating.temperature, self.heating.thermal
 
     def _correct(self, u, f):
         g = self.geometry
         if self.axisymmetric:
             self.yielded_points = axisymmetric_update(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, self.eps_p,
                                                       self.ebar, self.yield_stress, self.slope, self.plastic, self.work, self.mu,
-                                                      self.elastic_limit_sq, self.law.code, self.law.params, self.dt, f)
+                                                      self.elastic_limit_sq, self.law.code, self.law.params, self.dt, f,
+                                                      self._temperature, self._thermal)
         else:
             self.yielded_points = solid_update(u, g.cells, g.grad, g.weight[:, 0], self.eps_p, self.ebar,
                                                self.yield_stress, self.slope, self.plastic, self.work, self.mu, self.elastic_limit_sq, self.law.code,
-                                               self.law.params, self.dt, f)
+                                               self.law.params, self.dt, f, self._temperature, self._thermal)
 
     def force(self, u: np.ndarray, out: np.ndarray) -> None:
         e = self.elastic
@@ -491,6 +531,11 @@ class PlasticForce:
         """(n_bodies,) plastic work of this rank's cells per body, J (sum over ranks for the total)."""
         return np.bincount(self.cell_body, weights=self.work, minlength=n_bodies)[:n_bodies]
 
+    def heat_by_body(self, n_bodies: int) -> np.ndarray:
+        """(n_bodies,) heat ρ c_p Σ (T − T_room) w of this rank's cells per body, J (heating on)."""
+        return np.bincount(self.cell_body, weights=self.heating.heat_by_cell(self.geometry.weight),
+                           minlength=n_bodies)[:n_bodies]
+
     def max_plastic_strain(self) -> float:
         return float(self.ebar.max()) if self.ebar.size else 0.0
 
@@ -501,3 +546,8 @@ class PlasticForce:
         g = self.geometry
         cell_fields(u, g.cells, g.grad, g.inv_r, g.shape, self.eps_p, self.ebar, self.mu, self.bs, ebar, mises)
         return ebar, mises
+
+
+def _isothermal():
+    """The kernels' stand-ins without heating: a (0, 0) temperature and an unused law."""
+    return np.zeros((0, 0)), np.zeros(4)

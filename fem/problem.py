@@ -54,6 +54,8 @@ class FemProblem:
         plasticity : "none" (elastic: the elastic code path, no point state) | "linear"
             (σ_y0 = material.initial_yield_GPa, H = material.hardening_GPa) | "johnson-cook".
         rate : the Johnson–Cook strain-rate term (C, ε̇_0); needs plasticity = "johnson-cook".
+        heating : adiabatic heating by β of the plastic work and Johnson–Cook thermal softening
+            (:mod:`fem.heating`); needs plasticity = "johnson-cook" (linear hardening has no thermal law).
     Time stepping and contact
         dt_safety : time step = dt_safety × the estimated stable step (:mod:`fem.timestep`).
         timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
@@ -89,6 +91,7 @@ class FemProblem:
     max_elements: int = 5_000_000
     plasticity: str = "none"
     rate: bool = False
+    heating: bool = False
     dt_safety: float = 0.9
     timestep_us: float | None = None
     penalty_factor: float = 5.0
@@ -119,6 +122,15 @@ class FemProblem:
         _check(self.plasticity in PLASTICITY_KINDS, "plasticity", f"one of {PLASTICITY_KINDS}", self.plasticity)
         _check(not self.rate or self.plasticity == "johnson-cook", "rate", 'only with plasticity = "johnson-cook"',
                self.rate)
+        _check(not self.heating or self.plasticity == "johnson-cook", "heating",
+               'only with plasticity = "johnson-cook" (the softening is Johnson–Cook\'s 1 − T*ᵐ)', self.heating)
+        if self.heating:
+            from .heating import thermal_law
+
+            try:
+                thermal_law(m)
+            except ValueError as exc:
+                raise ProblemError("material", str(exc)) from None
         if self.plasticity != "none":
             from .flow_stress import flow_law
 

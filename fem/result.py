@@ -25,7 +25,8 @@ class FemResult:
     force_window_us), contact_impulse_kN_us, penetration_mm (n, n_contacts);
     kinetic_J, strain_J, contact_J, absorbed_J, total_J, momentum_mg_mm_us (n,); with plasticity
     also plastic_work_J, max_plastic_strain (n,), sphere_plastic_work_J (n, N), wall_plastic_work_J (n, 2)
-    (strain_J is then the stored elastic energy; total_J includes the plastic work).
+    (strain_J is then the stored elastic energy; total_J includes the plastic work); with heating also
+    heat_J, max_temperature_K (n,) (heat is β of the plastic work, inside it: not added to total_J).
     contacts : (n_contacts,) (left, right, kind) of the resolved contacts.
     Scalars: E_K, t_peak_us (first peak of the tail's translational KE / KE_in),
     F_out_kN, t_F_out_us (first peak of the smoothed tail-wall force), F_tail_net_kN, t_F_tail_net_us
@@ -34,7 +35,8 @@ class FemResult:
     initial kinetic energy with the mesh's masses), first_contact_us ((closed, opened) per contact),
     energy_error, momentum_error (free ends only), steps, dt_us, stable_dt_us,
     elements, dofs, kernel_s (time in the step loop), wall_s (whole run); plastic_work_J and
-    max_plastic_strain (end of the run; None without plasticity).
+    max_plastic_strain (end of the run; None without plasticity); heat_J, max_temperature_K (None
+    without heating).
     """
 
     problem: FemProblem
@@ -62,6 +64,8 @@ class FemResult:
     interrupted: bool = False
     plastic_work_J: float | None = None
     max_plastic_strain: float | None = None
+    heat_J: float | None = None
+    max_temperature_K: float | None = None
     warnings: list = field(default_factory=list)
 
     @property
@@ -89,7 +93,8 @@ class FemResult:
         keys = ("E_K", "t_peak_us", "F_out_kN", "t_F_out_us", "KE_in_J", "energy_error", "momentum_error", "steps",
                 "dt_us", "stable_dt_us", "elements", "dofs", "nodes", "kernel_s", "wall_s", "max_penetration_fraction",
                 "interrupted")
-        plastic = {k: getattr(self, k) for k in ("plastic_work_J", "max_plastic_strain") if getattr(self, k) is not None}
+        plastic = {k: getattr(self, k) for k in ("plastic_work_J", "max_plastic_strain", "heat_J",
+                                                    "max_temperature_K") if getattr(self, k) is not None}
         return {k: getattr(self, k) for k in keys} | plastic | {"warnings": list(self.warnings)}
 
 
@@ -199,6 +204,9 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
     if plastic is not None:
         series |= {"plastic_work_J": plastic.sum(axis=1), "sphere_plastic_work_J": plastic[:, :n],
                    "wall_plastic_work_J": plastic[:, n:], "max_plastic_strain": np.array(rows["max_plastic_strain"])}
+    if "heat" in rows:  # heat ⊂ plastic work (β of it): reported, not added to the account
+        series |= {"heat_J": np.array(rows["heat"]).reshape(len(t), model.n_bodies).sum(axis=1) / frac,
+                   "max_temperature_K": np.array(rows["max_temperature"])}
     contacts = tuple((c.left, c.right, c.kind) for c in model.contact.contacts) if model.contact is not None else ()
     it = model.integrator
     first = tuple(zip(it.first_on_us.tolist(), it.first_off_us.tolist()))
@@ -211,6 +219,9 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
     if plastic is not None:
         result.plastic_work_J = float(series["plastic_work_J"][-1])
         result.max_plastic_strain = float(series["max_plastic_strain"][-1])
+    if "heat_J" in series:
+        result.heat_J = float(series["heat_J"][-1])
+        result.max_temperature_K = float(series["max_temperature_K"][-1])
     result.energy_error = energy_error(total, total[0])
     if p.head_wall == "none" and p.tail_wall == "none":
         p0 = momentum[0, 0]

@@ -80,7 +80,7 @@ class FemModel:
 
             law = flow_law(problem.material, problem.plasticity, rate=problem.rate)
             self.plastic = PlasticForce(self.internal, layout, imap.size_local, problem.material, law, dt_us=self.dt,
-                                        axisymmetric=fm.axisymmetric)
+                                        axisymmetric=fm.axisymmetric, heating=problem.heating)
             self.internal = self.plastic
         self.u_fn = fem.Function(layout.V, name="displacement_mm")
         self.v_fn = fem.Function(layout.V, name="velocity_mm_us")
@@ -110,12 +110,16 @@ class FemModel:
 
         W = fem.functionspace(self.fem_mesh.mesh, ("DG", 0))
         self._plastic_fns = [fem.Function(W, name="equivalent_plastic_strain"), fem.Function(W, name="von_mises_GPa")]
+        if self.plastic.heating is not None:  # comparisons/render/fields.py colours by "temperature…"
+            self._plastic_fns.append(fem.Function(W, name="temperature_K"))
         return list(self._plastic_fns)
 
     def update_plastic_fields(self) -> None:
         if self.plastic is None or not hasattr(self, "_plastic_fns"):
             return
         values = self.plastic.cell_fields(self.integrator.u)
+        if self.plastic.heating is not None:
+            values = (*values, self.plastic.heating.cell_temperature())
         n = len(values[0])
         for fn, value in zip(self._plastic_fns, values):
             dofs = fn.function_space.dofmap.list[:n, 0]
@@ -131,6 +135,8 @@ class _Recorder:
         self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "absorbed")}
         if model.plastic is not None:
             self.rows |= {"plastic_work": [], "max_plastic_strain": []}
+            if model.plastic.heating is not None:
+                self.rows |= {"heat": [], "max_temperature": []}
 
     def sample(self) -> None:
         m = self.model
@@ -162,6 +168,9 @@ class _Recorder:
         if m.plastic is not None:
             self.rows["plastic_work"].append(m.comm.allreduce(m.plastic.plastic_work_by_body(m.n_bodies), op=MPI.SUM))
             self.rows["max_plastic_strain"].append(m.comm.allreduce(m.plastic.max_plastic_strain(), op=MPI.MAX))
+            if m.plastic.heating is not None:
+                self.rows["heat"].append(m.comm.allreduce(m.plastic.heat_by_body(m.n_bodies), op=MPI.SUM))
+                self.rows["max_temperature"].append(m.comm.allreduce(m.plastic.heating.max_temperature(), op=MPI.MAX))
 
 
 def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:

@@ -61,7 +61,7 @@ AUTO_SAMPLES_PER_CONTACT = 200.0
 #: Auto field interval: the shortest Hertz contact time / this.
 AUTO_FIELDS_PER_CONTACT = 4.0
 #: Effects this build's FEM has: effect key → the values it accepts.
-IMPLEMENTED_EFFECTS = {"plasticity": ("none", "linear", "johnson-cook"), "rate": (False, True), "heating": (False,),
+IMPLEMENTED_EFFECTS = {"plasticity": ("none", "linear", "johnson-cook"), "rate": (False, True), "heating": (False, True),
                        "eos": ("linear",), "finite_strain": (False, None)}
 #: FemProblem field → the scene key that sets it (for errors the FEM core raises).
 SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "degree": "fem.degree",
@@ -70,7 +70,8 @@ SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "de
              "sample_interval_us": "outputs.interval_us", "field_interval_us": "outputs.field_interval_us",
              "h_contact_mm": "mesh.h_contact_mm", "h_bulk_mm": "mesh.h_bulk_mm", "symmetry": "mesh.symmetry",
              "wall_size_mm": "mesh.wall_size_mm", "velocity_m_s": "impact.velocity_m_s",
-             "plasticity": "effects.plasticity", "rate": "effects.rate", "material": "chain.material"}
+             "plasticity": "effects.plasticity", "rate": "effects.rate", "heating": "effects.heating",
+             "material": "chain.material"}
 
 
 def check(scene: Scene) -> None:
@@ -80,8 +81,8 @@ def check(scene: Scene) -> None:
         if value not in allowed:
             shown = ", ".join("auto" if a is None else str(a).lower() for a in allowed)
             raise SceneError(f"effects.{name}", f"= {_toml(value)} is not in this build's FEM yet (allowed: {shown}); "
-                                                "the FEM here is small-strain, isothermal, with a linear pressure "
-                                                "(J2 plasticity: effects.plasticity, effects.rate)")
+                                                "the FEM here is small-strain with a linear pressure "
+                                                "(J2 plasticity: effects.plasticity, effects.rate, effects.heating)")
     unknown = [s for s in scene.outputs.series if s not in SERIES_OF[NAME]]
     if unknown:
         raise SceneError("outputs.series", f'"{unknown[0]}" is not recorded by the fem solver; allowed: '
@@ -132,7 +133,7 @@ def problem_of(scene: Scene, *, field_dir: str | None = None) -> FemProblem:
             penalty_factor=f.penalty_factor, max_penetration_fraction=f.max_penetration,
             duration_us=duration, sample_interval_us=interval, force_window_us=f.force_window_us,
             stop_after_peaks=auto_duration, field_interval_us=field_interval,
-            plasticity=scene.effects.plasticity, rate=scene.effects.rate,
+            plasticity=scene.effects.plasticity, rate=scene.effects.rate, heating=scene.effects.heating,
             field_dir=field_dir or ("fields" if field_interval else None), radii_key=radii_key, source=scene.source)
     except ProblemError as exc:
         raise _scene_error(exc) from None
@@ -201,6 +202,8 @@ def run_of(scene: Scene, result, series, field_dir, comm) -> Run:
                "ns_per_element_step": 1e9 * result.kernel_s / max(result.steps * max(result.elements, 1), 1) * comm.size}
     if p.plasticity != "none":  # the energy account (energy_error) then includes the plastic work
         details |= {"plastic_work_J": result.plastic_work_J, "max_plastic_strain": result.max_plastic_strain}
+    if p.heating:  # heat is β of the plastic work, inside the account (not added to it)
+        details |= {"heat_J": result.heat_J, "max_temperature_K": result.max_temperature_K}
     recorded = series_of(result, series) if series else {}
     attachments = (("fields", field_dir),) if field_dir is not None and comm.rank == 0 else ()
     return Run(NAME, scene, chain_of(scene), observables, cost, recorded, details, result.interrupted,
@@ -234,7 +237,7 @@ def series_of(result, wanted) -> dict:
         columns = tuple(force_column(left, right, n) for left, right, _ in result.contacts)
         out["contact_forces"] = Series("contact_forces", t, columns, s["contact_force_smooth_kN"])
     if "energy" in wanted:
-        plastic = ("plastic_work_J",) if "plastic_work_J" in s else ()
+        plastic = tuple(k for k in ("plastic_work_J", "heat_J") if k in s)  # heat: β of the plastic work, not added
         out["energy"] = Series("energy", t, ("KE_J", "strain_J", "contact_J", "absorbed_J") + plastic + ("E_J",)
                                + tuple(f"vibration_{i}_J" for i in labels),
                                np.column_stack((s["kinetic_J"], s["strain_J"], s["contact_J"], s["absorbed_J"])

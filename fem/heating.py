@@ -1,0 +1,73 @@
+"""Adiabatic heating by plastic work, with Johnson–Cook thermal softening, at the quadrature points.
+
+Taylor–Quinney (Taylor & Quinney 1934, Proc. R. Soc. A 143, 307): a fraction β of the plastic
+work becomes heat. Adiabatic (no conduction: an impact of a few µs is far shorter than the
+diffusion time over a contact, ~a²/κ ≈ 0.1 ms for a = 0.1 mm in Ti6Al4V), so each point heats alone::
+
+    ΔT = β Δw_p / (ρ c_p),   Δw_p = σ_y,n+1 Δε̄        (per point, J/mm³ = GPa)
+    T_0 = T_room (the Johnson–Cook room temperature)
+
+Johnson–Cook thermal softening (Johnson & Cook 1983, 7th Int. Symp. Ballistics)::
+
+    σ_y = (A + B ε̄ⁿ)(1 + C ln ε̇*)(1 − T*ᵐ),   T* = clamp((T − T_room)/(T_m − T_room), 0, 1)
+
+so at T* ≥ 1 (the point has reached the melting temperature) σ_y = 0: the point carries no
+deviatoric stress any more (the radial return shrinks s to 0) and makes no more heat.
+
+Staggered, explicit in T: the return of step n+1 uses the factor of T_n, the heat of the step then
+raises T, and the point's cached flow stress (:class:`fem.plasticity.PlasticForce`) is rescaled to
+the new T. Heat is β of the plastic work, not extra energy: the energy account (kinetic + stored
+elastic + plastic work + contact) is unchanged, and heat_J = Σ_q ρ c_p (T_q − T_room) w_q = β W_p.
+
+Linear hardening is refused with heating (the softening law is Johnson–Cook's; FemProblem says so).
+
+Arrays: temperature (n_cells, n_q) K; the law as ``thermal`` = [β/(ρ c_p), T_room, T_m, m]
+(K·mm³/J, K, K, 1), what the compiled kernels of :mod:`fem.plasticity` take. Without heating
+no temperature state exists: the kernels get a (0, 0) array and run the isothermal arithmetic.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .flow_stress import thermal_factor  # noqa: F401  (the kernels' (1 − T*ᵐ))
+
+def thermal_law(material) -> np.ndarray:
+    """[β/(ρ c_p), T_room, T_m, m] of ``material`` (ValueError naming what is missing or unphysical)."""
+    jc = material.johnson_cook
+    if jc is None:
+        raise ValueError(f"{material.name}: heating softens by Johnson–Cook's (1 − T*ᵐ) and it has no Johnson–Cook data")
+    cp, beta = material.specific_heat_J_mgK, material.taylor_quinney
+    if cp is None or not cp > 0:
+        raise ValueError(f"{material.name}: heating needs a specific heat c_p > 0 (got {cp})")
+    if not 0.0 <= beta <= 1.0:
+        raise ValueError(f"{material.name}: the Taylor–Quinney β must be in [0, 1] (got {beta})")
+    if not (jc.melt_K > jc.room_K > 0 and jc.m > 0):
+        raise ValueError(f"{material.name}: heating needs T_m > T_room > 0 and m > 0 (got {jc.melt_K}, {jc.room_K}, {jc.m})")
+    return np.array([beta / (material.density_mg_mm3 * cp), jc.room_K, jc.melt_K, jc.m])
+
+
+class Heating:
+    """The temperature of the plastic model's points (created only when heating is on).
+
+    shape : (n_cells, n_q) of :class:`fem.plasticity.PlasticForce`; material : the spheres' material.
+    """
+
+    def __init__(self, shape, material):
+        self.thermal = thermal_law(material)
+        self.rho_cp = material.density_mg_mm3 * material.specific_heat_J_mgK
+        self.temperature = np.full(shape, self.thermal[1])
+
+    @property
+    def room_K(self) -> float:
+        return float(self.thermal[1])
+
+    def heat_by_cell(self, weight: np.ndarray) -> np.ndarray:
+        """(n_cells,) heat ρ c_p Σ_q (T_q − T_room) w_q, J (weight: (n_cells, n_q) mm³)."""
+        return self.rho_cp * np.sum((self.temperature - self.room_K) * weight, axis=1)
+
+    def max_temperature(self) -> float:
+        return float(self.temperature.max()) if self.temperature.size else self.room_K
+
+    def cell_temperature(self) -> np.ndarray:
+        """(n_cells,) mean temperature of each cell's points, K."""
+        return self.temperature.mean(axis=1)
