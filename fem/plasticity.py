@@ -222,9 +222,12 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
                     ebar[c, q] += d
                     if heating:  # ΔT = β σ_y Δε̄/(ρ c_p), then the cached flow stress at the new T
                         temperature[c, q] += thermal[0] * sy * d
-                        theta = thermal_factor(temperature[c, q], thermal)
-                        s_cold, h_cold = flow_stress(code, params, ebar[c, q], 0.0, dt)
-                        yield_stress[c, q], slope[c, q] = theta * s_cold, theta * h_cold
+                        s_hot, h_hot = static_flow_stress(code, hot, ebar[c, q], sy, d, dt)  # at the step's θ
+                        cooler = thermal_factor(temperature[c, q], thermal)
+                        if cooler != theta:  # θ fell (T only rises; θ = 0 stays 0)
+                            scale = cooler / theta if theta > 0.0 else 0.0
+                            s_hot, h_hot = s_hot * scale, h_hot * scale
+                        yield_stress[c, q], slope[c, q] = s_hot, h_hot
                     else:
                         yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
                     work[c] += sy * d * weight[c, q]
@@ -298,9 +301,12 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plast
                 ebar[c, 0] += d
                 if heating:  # ΔT = β σ_y Δε̄/(ρ c_p), then the cached flow stress at the new T
                     temperature[c, 0] += thermal[0] * sy * d
-                    theta = thermal_factor(temperature[c, 0], thermal)
-                    s_cold, h_cold = flow_stress(code, params, ebar[c, 0], 0.0, dt)
-                    yield_stress[c, 0], slope[c, 0] = theta * s_cold, theta * h_cold
+                    s_hot, h_hot = static_flow_stress(code, hot, ebar[c, 0], sy, d, dt)  # at the step's θ
+                    cooler = thermal_factor(temperature[c, 0], thermal)
+                    if cooler != theta:  # θ fell (T only rises; θ = 0 stays 0)
+                        scale = cooler / theta if theta > 0.0 else 0.0
+                        s_hot, h_hot = s_hot * scale, h_hot * scale
+                    yield_stress[c, 0], slope[c, 0] = s_hot, h_hot
                 else:
                     yield_stress[c, 0], slope[c, 0] = static_flow_stress(code, params, ebar[c, 0], sy, d, dt)
                 work[c] += sy * d * volume[c]
