@@ -82,7 +82,9 @@ def run_numbers(comm, fields: dict) -> dict:
             "energy_error": result.energy_error, "steps": result.steps, "kernel_s": result.kernel_s,
             "elements": result.elements, "wall_s": result.wall_s,
             "plastic_work_J": result.series["plastic_work_J"].tolist() if "plastic_work_J" in result.series else None,
-            "max_plastic_strain": result.max_plastic_strain}
+            "max_plastic_strain": result.max_plastic_strain,
+            "heat_J": result.series["heat_J"].tolist() if "heat_J" in result.series else None,
+            "max_temperature_K": result.max_temperature_K}
 
 
 def main(argv) -> None:
