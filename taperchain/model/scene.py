@@ -175,7 +175,8 @@ class EffectsKeys:
     plasticity: str = key("none", "J2 plasticity of the spheres: none (elastic), linear hardening or Johnson–Cook",
                           choices=("none", "linear", "johnson-cook"), solvers=FEM)
     rate: bool = key(False, "Johnson–Cook strain-rate term (needs effects.plasticity)", solvers=FEM)
-    heating: bool = key(False, "adiabatic heating by plastic work, Johnson–Cook thermal softening", solvers=FEM)
+    heating: bool = key(False, "adiabatic heating (Taylor–Quinney β of the plastic work) with Johnson–Cook thermal "
+                               "softening (1 − T*ᵐ) (needs effects.plasticity = \"johnson-cook\")", solvers=FEM)
     eos: str = key("linear", "pressure: linear elastic or Mie–Grüneisen", choices=("linear", "mie-gruneisen"),
                    solvers=FEM)
     finite_strain: bool | None = key(False, "finite-strain kinematics; auto = when the impact makes small "
@@ -524,6 +525,9 @@ def _check_consistency(scene: Scene) -> None:
                 raise SceneError(path, 'needs effects.plasticity = "linear" or "johnson-cook" (it is "none")')
     if e.rate and e.plasticity == "linear":
         raise SceneError("effects.rate", 'is the Johnson–Cook rate term: needs effects.plasticity = "johnson-cook"')
+    if e.heating and e.plasticity == "linear":
+        raise SceneError("effects.heating", "softens by Johnson–Cook's (1 − T*ᵐ): needs effects.plasticity = "
+                                            '"johnson-cook" (linear hardening has no thermal law)')
     material = material_of(scene)  # the material's constants, overrides applied, must be physical
     if e.plasticity == "johnson-cook" and material.johnson_cook is None:
         raise SceneError("effects.plasticity", f'"johnson-cook" needs Johnson–Cook constants and {material.name} has '
