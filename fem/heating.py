@@ -2,7 +2,7 @@
 
 Taylor–Quinney (Taylor & Quinney 1934, Proc. R. Soc. A 143, 307): a fraction β of the plastic
 work becomes heat. Adiabatic (no conduction: an impact of a few µs is far shorter than the
-diffusion time over a contact, ~a²/κ ≈ 0.1 ms for a = 0.1 mm in Ti6Al4V), so each point heats alone::
+diffusion time over a contact, a²/κ ≈ 3 ms for a = 0.1 mm in Ti6Al4V, κ ≈ 2.9e-6 m²/s), so each point heats alone::
 
     ΔT = β Δw_p / (ρ c_p),   Δw_p = σ_y,n+1 Δε̄        (per point, J/mm³ = GPa)
     T_0 = T_room (the Johnson–Cook room temperature)

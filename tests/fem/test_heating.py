@@ -189,6 +189,8 @@ def test_two_ranks_give_the_serial_heated_run(tmp_path):
     assert np.max(np.abs(np.array(parallel["head_v_m_s"]) - serial.head_v_m_s)) <= 1e-8 * 20.0
     assert np.allclose(parallel["heat_J"], serial.series["heat_J"], rtol=1e-8, atol=1e-14)
     assert parallel["max_temperature_K"] == pytest.approx(serial.max_temperature_K, rel=1e-10)
+    print("serial vs 2 ranks:", np.max(np.abs(np.array(parallel["head_v_m_s"]) - serial.head_v_m_s)),
+          abs(parallel["heat_J"][-1] / serial.heat_J - 1), abs(parallel["max_temperature_K"] / serial.max_temperature_K - 1))
 
 
 def test_problem_refuses_heating_without_johnson_cook_or_without_a_specific_heat():
