@@ -532,6 +532,9 @@ def _check_consistency(scene: Scene) -> None:
     if e.plasticity == "johnson-cook" and material.johnson_cook is None:
         raise SceneError("effects.plasticity", f'"johnson-cook" needs Johnson–Cook constants and {material.name} has '
                                                "none: give material.jc_A_MPa, jc_B_MPa, jc_n, jc_C, jc_m and melt_K")
+    if e.eos == "mie-gruneisen" and material.mie_gruneisen is None:
+        raise SceneError("effects.eos", f'"mie-gruneisen" needs Mie–Grüneisen constants and {material.name} has none: '
+                                        "give material.eos_c0_km_s, eos_s and eos_gamma0")
     if e.plasticity == "linear" and material.initial_yield_GPa is None:
         raise SceneError("material.yield_MPa", f'required with effects.plasticity = "linear": {material.name} has no '
                                                "yield stress (nor Johnson–Cook A to default to)")
