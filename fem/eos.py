@@ -186,3 +186,138 @@ def shock_speed(up: float, params: np.ndarray, *, n: int = 2000, h: float = 0.00
     us = float(np.polyfit(times[late], front[late], 1)[0])
     behind = slice(int(0.2 * front[-1] / h), int(0.8 * front[-1] / h))
     return us, float(np.mean(p_out[behind])), state
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def eos_update(u, cells, grad, inv_r, weight, shape, length, theta, p, e, viscous, bulk, params, dt, f):
+    """The EOS correction of the FEM's internal force over the rank's own cells, both dimensions.
+
+    f holds K·u (minus the J2 correction), whose volumetric stress is K θ I (K = ``bulk``, the elastic
+    bulk modulus); each point replaces it by −(p + q) I: f −= (K θ + p + q) Bᵀ I w, with Bᵀ I of node i
+    = ∇N_i (+ N_i/r on the r row in 2-D). theta, p, e (n, n_q) the points' state (θ_n, p_n, e_n →
+    n+1); viscous (n,) J the cells' viscous work; length (n,) mm the element sizes. Geometry as
+    :func:`fem.plasticity.point_geometry` (bs = grad.shape[2])."""
+    bs = grad.shape[2]
+    nodes = cells.shape[1]
+    for c in range(cells.shape[0]):
+        div = 0.0  # Σ ∇N_i·u_i (constant in a P1 cell)
+        for i in range(nodes):
+            n = cells[c, i]
+            for k in range(bs):
+                div += grad[c, i, k] * u[bs * n + k]
+        for q in range(weight.shape[1]):
+            t = div
+            if bs == 2:  # the hoop strain u_r/r
+                hoop = 0.0
+                for i in range(nodes):
+                    hoop += shape[q, i] * u[2 * cells[c, i]]
+                t += hoop * inv_r[c, q]
+            pn, qv, en, w = point_update(t, theta[c, q], p[c, q], e[c, q], dt, length[c], params)
+            theta[c, q], p[c, q], e[c, q] = t, pn, en
+            viscous[c] += w * weight[c, q]
+            a = (bulk * t + pn + qv) * weight[c, q]
+            if a == 0.0:
+                continue
+            for i in range(nodes):
+                n = cells[c, i]
+                for k in range(bs):
+                    f[bs * n + k] -= a * grad[c, i, k]
+                if bs == 2:
+                    f[2 * n] -= a * shape[q, i] * inv_r[c, q]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def eos_energy_correction(cells, weight, theta, e, bulk, node_energy):
+    """node_energy[node] += (e − ½ K θ²)·w of each cell (the EOS energy replacing the linear
+    volumetric ½ K θ² in ½ uᵀK u), split equally between the cell's nodes (J)."""
+    nodes = cells.shape[1]
+    for c in range(cells.shape[0]):
+        total = 0.0
+        for q in range(weight.shape[1]):
+            total += (e[c, q] - 0.5 * bulk * theta[c, q] * theta[c, q]) * weight[c, q]
+        if total != 0.0:
+            for i in range(nodes):
+                node_energy[cells[c, i]] += total / nodes
+
+
+class EosForce:
+    """f_int with the Mie–Grüneisen pressure (an :class:`fem.internal_force.InternalForce`) on top of the
+    elastic (:class:`fem.elastic.ElasticForce`) or J2 (:class:`fem.plasticity.PlasticForce`) force ``inner``:
+    its deviatoric stress is kept, its linear volumetric K θ I replaced by −(p + q) I at the same points.
+
+    State (n_cells, n_q): theta, pressure, energy (e per unit initial volume, GPa = J/mm³); viscous (n_cells,) J.
+    Energy: ψ_inner − ½ K θ² w + e w per point (e holds the pressure's and the viscosity's work); the viscous
+    work is inside e and also reported alone (``viscous_by_body``).
+    """
+
+    def __init__(self, inner, layout, n_cells: int, material, *, dt_us: float, axisymmetric: bool):
+        from .plasticity import PlasticForce, point_geometry
+
+        self.inner = inner
+        self.elastic = inner.elastic if isinstance(inner, PlasticForce) else inner
+        self.plastic = inner if isinstance(inner, PlasticForce) else None
+        self.layout = layout
+        self.geometry = g = point_geometry(layout.coords, layout.cell_nodes[:n_cells], axisymmetric=axisymmetric)
+        self.params = eos_params(material)
+        self.bulk = material.lame_GPa + 2.0 * material.shear_GPa / 3.0  # the K of fem.elastic's λ, μ
+        self.dt = float(dt_us)
+        n, nq = g.weight.shape
+        dim = layout.bs
+        # element size: cell area (2-D, not the 2π r ring) or volume (3-D) to the 1/dim
+        measure = np.abs(np.linalg.det(np.transpose(layout.coords[g.cells][:, 1:, :] - layout.coords[g.cells][:, :1, :],
+                                                    (0, 2, 1)))) / (2.0 if dim == 2 else 6.0) if n else np.zeros(0)
+        self.length = np.ascontiguousarray(measure ** (1.0 / dim))
+        self.theta = np.zeros((n, nq))
+        self.pressure = np.zeros((n, nq))
+        self.energy_density = np.zeros((n, nq))
+        self.viscous = np.zeros(n)
+        self.cell_body = layout.body[g.cells[:, 0]] if n else np.zeros(0, np.int32)
+        self.n_owned = self.elastic.n_owned
+        self._node_energy = None
+
+    def _correct(self, u, f):
+        g = self.geometry
+        eos_update(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, self.length, self.theta, self.pressure,
+                   self.energy_density, self.viscous, self.bulk, self.params, self.dt, f)
+
+    def force(self, u: np.ndarray, out: np.ndarray) -> None:
+        e = self.elastic
+        if not e.parallel:
+            e.stiffness.matvec(u, out)
+            if self.plastic is not None:
+                self.plastic._correct(u, out)
+            self._correct(u, out)
+            return
+        f = e._vector
+        e.stiffness.matvec(u, f.array)
+        if self.plastic is not None:
+            self.plastic._correct(u, f.array)
+        self._correct(u, f.array)
+        f.scatter_reverse(e._add)
+        out[:] = f.array[: len(out)]
+
+    def energy(self, u: np.ndarray) -> np.ndarray:
+        """(n_owned,) stored energy per node (J): the inner model's with the EOS energy for ½ K θ²."""
+        out = self.inner.energy(u)
+        node = np.zeros(self.layout.n_local)
+        g = self.geometry
+        eos_energy_correction(g.cells, g.weight, self.theta, self.energy_density, self.bulk, node)
+        if self.elastic.parallel:  # collective
+            from dolfinx import la
+
+            if self._node_energy is None:
+                self._node_energy = la.vector(self.layout.V.dofmap.index_map, 1)
+            v = self._node_energy
+            v.array[:] = node
+            v.scatter_reverse(la.InsertMode.add)
+            out += v.array[: self.n_owned]
+        else:
+            out += node[: self.n_owned]
+        return out
+
+    def viscous_by_body(self, n_bodies: int) -> np.ndarray:
+        """(n_bodies,) viscous work of this rank's cells per body, J (inside the stored energy)."""
+        return np.bincount(self.cell_body, weights=self.viscous, minlength=n_bodies)[:n_bodies]
+
+    def max_pressure(self) -> float:
+        return float(self.pressure.max()) if self.pressure.size else 0.0

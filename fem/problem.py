@@ -25,6 +25,7 @@ SYMMETRIES = ("full", "half", "quarter")
 #: How the far faces of an elastic wall block are treated (:mod:`fem.constraints`).
 WALL_FAR_KINDS = ("absorbing", "fixed", "free")
 PLASTICITY_KINDS = ("none", "linear", "johnson-cook")
+EOS_KINDS = ("linear", "mie-gruneisen")
 MODEL_FRACTION = {"full": 1.0, "half": 0.5, "quarter": 0.25}
 
 
@@ -56,6 +57,9 @@ class FemProblem:
         rate : the Johnson–Cook strain-rate term (C, ε̇_0); needs plasticity = "johnson-cook".
         heating : adiabatic heating by β of the plastic work and Johnson–Cook thermal softening
             (:mod:`fem.heating`); needs plasticity = "johnson-cook" (linear hardening has no thermal law).
+    Equation of state (:mod:`fem.eos`)
+        eos : "linear" (the volumetric stress K tr ε of the elastic model: no EOS state) | "mie-gruneisen"
+            (the material's Mie–Grüneisen pressure with artificial bulk viscosity; with or without plasticity).
     Time stepping and contact
         dt_safety : time step = dt_safety × the estimated stable step (:mod:`fem.timestep`).
         timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
@@ -92,6 +96,7 @@ class FemProblem:
     plasticity: str = "none"
     rate: bool = False
     heating: bool = False
+    eos: str = "linear"
     dt_safety: float = 0.9
     timestep_us: float | None = None
     penalty_factor: float = 5.0
@@ -136,6 +141,14 @@ class FemProblem:
 
             try:
                 flow_law(m, self.plasticity, rate=self.rate)
+            except ValueError as exc:
+                raise ProblemError("material", str(exc)) from None
+        _check(self.eos in EOS_KINDS, "eos", f"one of {EOS_KINDS}", self.eos)
+        if self.eos == "mie-gruneisen":
+            from .eos import eos_params
+
+            try:
+                eos_params(m)
             except ValueError as exc:
                 raise ProblemError("material", str(exc)) from None
         _check(self.velocity_m_s > 0, "velocity_m_s", "> 0", self.velocity_m_s)

@@ -65,6 +65,8 @@ class FemResult:
     plastic_work_J: float | None = None
     max_plastic_strain: float | None = None
     heat_J: float | None = None
+    viscous_work_J: float | None = None
+    max_pressure_GPa: float | None = None
     max_temperature_K: float | None = None
     warnings: list = field(default_factory=list)
 
@@ -207,6 +209,9 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
     if "heat" in rows:  # heat ⊂ plastic work (β of it): reported, not added to the account
         series |= {"heat_J": np.array(rows["heat"]).reshape(len(t), model.n_bodies).sum(axis=1) / frac,
                    "max_temperature_K": np.array(rows["max_temperature"])}
+    if "viscous_work" in rows:  # viscous work ⊂ the EOS internal energy (inside strain_J): reported, not added
+        series |= {"viscous_work_J": np.array(rows["viscous_work"]) / frac,
+                   "max_pressure_GPa": np.array(rows["max_pressure"])}
     contacts = tuple((c.left, c.right, c.kind) for c in model.contact.contacts) if model.contact is not None else ()
     it = model.integrator
     first = tuple(zip(it.first_on_us.tolist(), it.first_off_us.tolist()))
@@ -222,6 +227,9 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
     if "heat_J" in series:
         result.heat_J = float(series["heat_J"][-1])
         result.max_temperature_K = float(series["max_temperature_K"][-1])
+    if "viscous_work_J" in series:
+        result.viscous_work_J = float(series["viscous_work_J"][-1])
+        result.max_pressure_GPa = float(np.max(series["max_pressure_GPa"]))
     result.energy_error = energy_error(total, total[0])
     if p.head_wall == "none" and p.tail_wall == "none":
         p0 = momentum[0, 0]

@@ -82,6 +82,13 @@ class FemModel:
             self.plastic = PlasticForce(self.internal, layout, imap.size_local, problem.material, law, dt_us=self.dt,
                                         axisymmetric=fm.axisymmetric, heating=problem.heating)
             self.internal = self.plastic
+        self.eos = None  # the linear pressure keeps no EOS state
+        if problem.eos == "mie-gruneisen":
+            from .eos import EosForce
+
+            self.eos = EosForce(self.internal, layout, imap.size_local, problem.material, dt_us=self.dt,
+                                axisymmetric=fm.axisymmetric)
+            self.internal = self.eos
         self.u_fn = fem.Function(layout.V, name="displacement_mm")
         self.v_fn = fem.Function(layout.V, name="velocity_mm_us")
         v0 = np.zeros(layout.n_owned * bs)
@@ -137,6 +144,8 @@ class _Recorder:
             self.rows |= {"plastic_work": [], "max_plastic_strain": []}
             if model.plastic.heating is not None:
                 self.rows |= {"heat": [], "max_temperature": []}
+        if model.eos is not None:
+            self.rows |= {"viscous_work": [], "max_pressure": []}
 
     def sample(self) -> None:
         m = self.model
@@ -171,6 +180,9 @@ class _Recorder:
             if m.plastic.heating is not None:
                 self.rows["heat"].append(m.comm.allreduce(m.plastic.heat_by_body(m.n_bodies), op=MPI.SUM))
                 self.rows["max_temperature"].append(m.comm.allreduce(m.plastic.heating.max_temperature(), op=MPI.MAX))
+        if m.eos is not None:  # the viscous work is inside the stored (EOS) energy: reported, not added
+            self.rows["viscous_work"].append(m.comm.allreduce(float(m.eos.viscous.sum()), op=MPI.SUM))
+            self.rows["max_pressure"].append(m.comm.allreduce(m.eos.max_pressure(), op=MPI.MAX))
 
 
 def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:

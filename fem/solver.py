@@ -62,7 +62,7 @@ AUTO_SAMPLES_PER_CONTACT = 200.0
 AUTO_FIELDS_PER_CONTACT = 4.0
 #: Effects this build's FEM has: effect key → the values it accepts.
 IMPLEMENTED_EFFECTS = {"plasticity": ("none", "linear", "johnson-cook"), "rate": (False, True), "heating": (False, True),
-                       "eos": ("linear",), "finite_strain": (False, None)}
+                       "eos": ("linear", "mie-gruneisen"), "finite_strain": (False, None)}
 #: FemProblem field → the scene key that sets it (for errors the FEM core raises).
 SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "degree": "fem.degree",
              "penalty_factor": "fem.penalty_factor", "max_penetration_fraction": "fem.max_penetration",
@@ -71,7 +71,7 @@ SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "de
              "h_contact_mm": "mesh.h_contact_mm", "h_bulk_mm": "mesh.h_bulk_mm", "symmetry": "mesh.symmetry",
              "wall_size_mm": "mesh.wall_size_mm", "velocity_m_s": "impact.velocity_m_s",
              "plasticity": "effects.plasticity", "rate": "effects.rate", "heating": "effects.heating",
-             "material": "chain.material"}
+             "eos": "effects.eos", "material": "chain.material"}
 
 
 def check(scene: Scene) -> None:
@@ -133,7 +133,7 @@ def problem_of(scene: Scene, *, field_dir: str | None = None) -> FemProblem:
             penalty_factor=f.penalty_factor, max_penetration_fraction=f.max_penetration,
             duration_us=duration, sample_interval_us=interval, force_window_us=f.force_window_us,
             stop_after_peaks=auto_duration, field_interval_us=field_interval,
-            plasticity=scene.effects.plasticity, rate=scene.effects.rate, heating=scene.effects.heating,
+            plasticity=scene.effects.plasticity, rate=scene.effects.rate, heating=scene.effects.heating, eos=scene.effects.eos,
             field_dir=field_dir or ("fields" if field_interval else None), radii_key=radii_key, source=scene.source)
     except ProblemError as exc:
         raise _scene_error(exc) from None
@@ -204,6 +204,8 @@ def run_of(scene: Scene, result, series, field_dir, comm) -> Run:
         details |= {"plastic_work_J": result.plastic_work_J, "max_plastic_strain": result.max_plastic_strain}
     if p.heating:  # heat is β of the plastic work, inside the account (not added to it)
         details |= {"heat_J": result.heat_J, "max_temperature_K": result.max_temperature_K}
+    if p.eos != "linear":  # the viscous work is inside the EOS internal energy (strain), not added to it
+        details |= {"viscous_work_J": result.viscous_work_J, "max_pressure_GPa": result.max_pressure_GPa}
     recorded = series_of(result, series) if series else {}
     attachments = (("fields", field_dir),) if field_dir is not None and comm.rank == 0 else ()
     return Run(NAME, scene, chain_of(scene), observables, cost, recorded, details, result.interrupted,

@@ -74,3 +74,75 @@ def test_a_material_without_mie_gruneisen_data_is_refused(capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "effects.eos" in err[0] and "SiC" in err[0]
     assert not (tmp_path / "out").exists()
+
+
+# --------------------------------------------------------------------------------------------
+# On the mesh (fem.eos.EosForce on the point operators of fem.plasticity)
+
+def test_the_point_kernel_replaces_k_theta_by_the_eos_pressure_in_a_tetrahedron():
+    """One P1 tetrahedron in uniform compression: K·u − correction = Bᵀ(2μ dev ε − (p + q) I) w."""
+    from fem.eos import eos_update
+    from fem.plasticity import point_geometry
+
+    coords = np.array([[0.0, 0, 0], [1.0, 0, 0], [0.0, 1, 0], [0.0, 0, 1]])
+    g = point_geometry(coords, np.array([[0, 1, 2, 3]]), axisymmetric=False)
+    strain = np.diag([-0.01, -0.004, 0.002])
+    u = (coords @ strain.T).ravel()
+    K, mu = CU.lame_GPa + 2 * CU.shear_GPa / 3, CU.shear_GPa
+    theta = np.trace(strain)
+    sigma_lin = 2 * mu * (strain - theta / 3 * np.eye(3)) + K * theta * np.eye(3)
+    B = g.grad[0]  # (4, 3)
+    f_lin = (B @ sigma_lin.T * g.weight[0, 0]).ravel()
+    state = [np.zeros((1, 1)) for _ in range(3)]
+    viscous = np.zeros(1)
+    f = f_lin.copy()
+    dt = 1e-3
+    eos_update(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, np.ones(1), *state, viscous, K, P, dt, f)
+    p, q, e, w = point_update(theta, 0.0, 0.0, 0.0, dt, 1.0, P)
+    sigma = 2 * mu * (strain - theta / 3 * np.eye(3)) - (p + q) * np.eye(3)
+    assert np.allclose(f, (B @ sigma.T * g.weight[0, 0]).ravel(), rtol=1e-12, atol=1e-12)
+    assert state[0][0, 0] == theta and state[1][0, 0] == p and state[2][0, 0] == e and viscous[0] == w / 6.0
+
+
+SMALL = dict(radii_mm=(2.0,), material=CU, tail_wall="rigid", h_contact_mm=0.1, h_bulk_mm=0.5, duration_us=1.0,
+             velocity_m_s=50.0)
+
+
+def test_eos_linear_is_the_same_code_path_bit_for_bit_with_no_state():
+    from mpi4py import MPI
+
+    from fem.problem import FemProblem
+    from fem.run import FemModel, run_problem
+
+    for plasticity in ("none", "johnson-cook"):
+        model = FemModel(FemProblem(**SMALL, plasticity=plasticity, eos="linear"), MPI.COMM_WORLD)
+        assert model.eos is None and not hasattr(model.internal, "energy_density")
+        base = run_problem(FemProblem(**SMALL, plasticity=plasticity), comm=MPI.COMM_WORLD)
+        linear = run_problem(FemProblem(**SMALL, plasticity=plasticity, eos="linear"), comm=MPI.COMM_WORLD)
+        assert "viscous_work_J" not in linear.series and linear.viscous_work_J is None
+        for key in ("head_v_m_s", "strain_J", "kinetic_J", "contact_force_kN", "total_J"):
+            assert np.array_equal(base.series[key], linear.series[key]), key
+
+
+@pytest.mark.parametrize("plasticity", ["none", "johnson-cook"])
+def test_a_copper_sphere_on_a_rigid_wall_at_100_m_s_with_the_eos_closes_its_energy(plasticity):
+    """R = 2 mm copper at 100 m/s on a rigid wall, h_contact = a/6 (≈ 1000 cells): stable, and the account
+    (kinetic + deviatoric stored + EOS internal energy, which holds the viscous work, + plastic + contact)
+    closes within 2 % (measured 6.8e-5 elastic, 6.6e-4 Johnson–Cook)."""
+    from mpi4py import MPI
+
+    from fem.problem import FemProblem
+    from fem.run import run_problem
+    from taperchain.model import hertz
+
+    h = hertz.sphere_on_wall(CU, 2.0, 0.1, wall="rigid")
+    problem = FemProblem(radii_mm=(2.0,), material=CU, tail_wall="rigid", velocity_m_s=100.0, plasticity=plasticity,
+                         eos="mie-gruneisen", h_contact_mm=h.radius_mm / 6, duration_us=1.6 * h.t_c_us,
+                         sample_interval_us=0.1)
+    result = run_problem(problem, comm=MPI.COMM_WORLD)
+    print(f"{plasticity}: energy error {result.energy_error:.2e}, viscous {result.viscous_work_J:.3e} J, "
+          f"p_max {result.max_pressure_GPa:.2f} GPa, W_p {result.plastic_work_J}")
+    assert result.energy_error < 0.02
+    assert np.all(np.isfinite(result.series["total_J"]))
+    assert result.viscous_work_J > 0 and result.max_pressure_GPa > 1.0
+    assert np.all(np.diff(result.series["viscous_work_J"]) >= 0)  # compression only: q θ̇ ≤ 0
