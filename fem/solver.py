@@ -81,8 +81,8 @@ def check(scene: Scene) -> None:
         if value not in allowed:
             shown = ", ".join("auto" if a is None else str(a).lower() for a in allowed)
             raise SceneError(f"effects.{name}", f"= {_toml(value)} is not in this build's FEM yet (allowed: {shown}); "
-                                                "the FEM here is small-strain with a linear pressure "
-                                                "(J2 plasticity: effects.plasticity, effects.rate, effects.heating)")
+                                                "the FEM here is small-strain "
+                                                "(J2 plasticity: effects.plasticity, effects.rate, effects.heating; effects.eos)")
     unknown = [s for s in scene.outputs.series if s not in SERIES_OF[NAME]]
     if unknown:
         raise SceneError("outputs.series", f'"{unknown[0]}" is not recorded by the fem solver; allowed: '

@@ -146,3 +146,15 @@ def test_a_copper_sphere_on_a_rigid_wall_at_100_m_s_with_the_eos_closes_its_ener
     assert np.all(np.isfinite(result.series["total_J"]))
     assert result.viscous_work_J > 0 and result.max_pressure_GPa > 1.0
     assert np.all(np.diff(result.series["viscous_work_J"]) >= 0)  # compression only: q θ̇ ≤ 0
+
+
+def test_the_cli_runs_mie_gruneisen_and_reports_the_viscous_work(tmp_path, capsys):
+    import json
+
+    scene = tmp_path / "cu.toml"
+    scene.write_text('[solver]\nkind = "fem"\n[chain]\nmaterial = "Cu"\nkind = "custom"\nradii_mm = [2.0]\n'
+                     '[walls]\ntail = "rigid"\n[impact]\nvelocity_m_s = 100.0\n[run]\nduration_us = 1.0\n'
+                     '[effects]\nplasticity = "johnson-cook"\neos = "mie-gruneisen"\n')
+    assert main(["run", str(scene), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["viscous_work_J"] > 0 and out["max_pressure_GPa"] > 1.0 and out["energy_error"] < 0.02
