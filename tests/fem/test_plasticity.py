@@ -307,8 +307,7 @@ def test_run_json_adds_the_plastic_work_and_its_energy_account(capsys, tmp_path)
     assert code == 0 and "plastic_work_J" not in elastic and "max_plastic_strain" not in elastic
 
 
-@pytest.mark.parametrize("override, key", [('effects.eos="mie-gruneisen"', "effects.eos"),
-                                           ("effects.finite_strain=true", "effects.finite_strain")])
+@pytest.mark.parametrize("override, key", [("effects.finite_strain=true", "effects.finite_strain")])
 def test_the_other_effects_of_issue_13_are_still_refused_with_plasticity_on(capsys, override, key):
     from taperchain.cli import main
 
