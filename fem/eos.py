@@ -37,6 +37,11 @@ the deviatoric s of the elastic or J2 model.
 Parameters array (what the kernels take): [ρ0, c0, s, Γ0, C_L, C_Q] (mg/mm³, mm/µs, 1, 1, 1, 1).
 Units: mm, µs, mg, GPa, J.
 
+In the FEM, :class:`EosForce` wraps the elastic or J2 internal force: at each quadrature point of
+:func:`fem.plasticity.point_geometry` it takes out the linear K θ I that the assembled K carries and
+puts −(p + q) I in (:func:`eos_update`); the stored energy gets e − ½ K θ² per unit volume
+(:func:`eos_energy_correction`). docs/eos.md has the sources, the energy account and the measurements.
+
 The 1-D driver :func:`shock_column` (uniaxial strain, hydrodynamic: no deviatoric stress) is the
 shock test's Lagrangian column; it calls the same point kernel :func:`point_update`.
 """

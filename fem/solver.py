@@ -239,7 +239,8 @@ def series_of(result, wanted) -> dict:
         columns = tuple(force_column(left, right, n) for left, right, _ in result.contacts)
         out["contact_forces"] = Series("contact_forces", t, columns, s["contact_force_smooth_kN"])
     if "energy" in wanted:
-        plastic = tuple(k for k in ("plastic_work_J", "heat_J") if k in s)  # heat: β of the plastic work, not added
+        # heat: β of the plastic work, viscous work: inside the EOS energy (strain_J); reported, not added
+        plastic = tuple(k for k in ("plastic_work_J", "heat_J", "viscous_work_J") if k in s)
         out["energy"] = Series("energy", t, ("KE_J", "strain_J", "contact_J", "absorbed_J") + plastic + ("E_J",)
                                + tuple(f"vibration_{i}_J" for i in labels),
                                np.column_stack((s["kinetic_J"], s["strain_J"], s["contact_J"], s["absorbed_J"])

@@ -158,3 +158,15 @@ def test_the_cli_runs_mie_gruneisen_and_reports_the_viscous_work(tmp_path, capsy
     assert main(["run", str(scene), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["viscous_work_J"] > 0 and out["max_pressure_GPa"] > 1.0 and out["energy_error"] < 0.02
+
+
+def test_the_energy_series_has_the_viscous_work_column(tmp_path):
+    import csv
+
+    scene = tmp_path / "cu.toml"
+    scene.write_text('[solver]\nkind = "fem"\n[chain]\nmaterial = "Cu"\nkind = "custom"\nradii_mm = [2.0]\n'
+                     '[walls]\ntail = "rigid"\n[impact]\nvelocity_m_s = 100.0\n[run]\nduration_us = 1.0\n'
+                     '[effects]\neos = "mie-gruneisen"\n[outputs]\nseries = ["energy"]\n')
+    assert main(["run", str(scene), "--out", str(tmp_path / "o")]) == 0
+    rows = list(csv.reader((tmp_path / "o" / "energy.csv").read_text().splitlines()))
+    assert "viscous_work_J" in rows[0] and float(rows[-1][rows[0].index("viscous_work_J")]) > 0
