@@ -84,7 +84,8 @@ def run_numbers(comm, fields: dict) -> dict:
             "plastic_work_J": result.series["plastic_work_J"].tolist() if "plastic_work_J" in result.series else None,
             "max_plastic_strain": result.max_plastic_strain,
             "heat_J": result.series["heat_J"].tolist() if "heat_J" in result.series else None,
-            "max_temperature_K": result.max_temperature_K}
+            "max_temperature_K": result.max_temperature_K,
+            "viscous_work_J": result.series["viscous_work_J"].tolist() if "viscous_work_J" in result.series else None}
 
 
 def main(argv) -> None:

@@ -170,3 +170,23 @@ def test_the_energy_series_has_the_viscous_work_column(tmp_path):
     assert main(["run", str(scene), "--out", str(tmp_path / "o")]) == 0
     rows = list(csv.reader((tmp_path / "o" / "energy.csv").read_text().splitlines()))
     assert "viscous_work_J" in rows[0] and float(rows[-1][rows[0].index("viscous_work_J")]) > 0
+
+
+def test_two_ranks_give_the_serial_eos_run(tmp_path):
+    """Ti6Al4V (the FemProblem default material, it has Mie–Grüneisen data), Johnson–Cook + EOS, 2 spheres."""
+    from fem_helpers import run_mpi
+    from mpi4py import MPI
+
+    from fem.problem import FemProblem
+    from fem.run import run_problem
+
+    fields = dict(radii_mm=[5.0, 4.65], tail_wall="rigid", velocity_m_s=50.0, duration_us=4.0, h_contact_mm=0.1,
+                  h_bulk_mm=0.8, sample_interval_us=0.1, plasticity="johnson-cook", eos="mie-gruneisen")
+    serial = run_problem(FemProblem(**(fields | {"radii_mm": tuple(fields["radii_mm"])})), comm=MPI.COMM_WORLD)
+    parallel = run_mpi("run", tmp_path / "run.json", **fields)
+    assert parallel["ranks"] == 2 and parallel["steps"] == serial.steps and serial.viscous_work_J > 0
+    assert np.max(np.abs(np.array(parallel["head_v_m_s"]) - serial.head_v_m_s)) <= 1e-8 * 50.0
+    assert np.allclose(parallel["viscous_work_J"], serial.series["viscous_work_J"], rtol=1e-8, atol=1e-14)
+    assert parallel["energy_error"] == pytest.approx(serial.energy_error, rel=1e-6, abs=1e-9)
+    print("serial vs 2 ranks:", np.max(np.abs(np.array(parallel["head_v_m_s"]) - serial.head_v_m_s)),
+          abs(parallel["viscous_work_J"][-1] / serial.viscous_work_J - 1), serial.energy_error)
