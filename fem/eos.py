@@ -67,6 +67,17 @@ def eos_params(material, *, c_linear: float = C_LINEAR, c_quadratic: float = C_Q
     return np.array([material.density_mg_mm3, mg.c0_mm_us, mg.s, mg.gamma0, c_linear, c_quadratic])
 
 
+def step_wave_speed(material, *, c_linear: float = C_LINEAR) -> float:
+    """The wave speed (mm/µs) the stable step is estimated with under the EOS: the larger of the elastic
+    dilatational speed and √((ρ0 c0² + 4/3 μ)/ρ0) (the EOS bulk modulus at rest with the shear), divided
+    by √(1 + C_L²) − C_L, the reduction of the step by the linear viscosity (LS-DYNA's
+    Δt = l/(Q + √(Q² + c²)) with Q = C_L c). The stiffening under compression (≈ +2.5 % in speed at
+    μ = 0.05 for Cu) is left to fem.dt_safety; the quadratic term vanishes at rest."""
+    c0 = material.mie_gruneisen.c0_mm_us
+    eos = math.sqrt(c0 * c0 + 4.0 / 3.0 * material.shear_GPa / material.density_mg_mm3)
+    return max(material.dilatational_speed_mm_us, eos) / (math.sqrt(1.0 + c_linear * c_linear) - c_linear)
+
+
 @numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def cold_pressure(theta, params):
     """P(μ), the pressure without the Γ0 e term, at the volumetric strain θ = tr ε (GPa)."""

@@ -70,7 +70,12 @@ class FemModel:
         self.contact = PenaltyContact(fm, layout, problem)
         if len(self.contact.contacts) == 0:
             self.contact = None
-        self.step = stable_step(layout, problem.material, self.mass, self.contact, comm)
+        speed = None  # the elastic dilatational speed
+        if problem.eos == "mie-gruneisen":
+            from .eos import step_wave_speed
+
+            speed = step_wave_speed(problem.material)
+        self.step = stable_step(layout, problem.material, self.mass, self.contact, comm, wave_speed=speed)
         self.dt = choose_step(problem, self.step)
         imap = fm.mesh.topology.index_map(fm.dim)
         self.plastic = None  # the elastic path keeps no point state

@@ -82,12 +82,14 @@ def node_element_frequency(cell_nodes, altitudes, wave_speed, n_nodes):
     return out
 
 
-def stable_step(layout, material, mass, contact, comm) -> StableStep:
-    """The estimate above for this mesh, its masses and contact springs (collective)."""
+def stable_step(layout, material, mass, contact, comm, *, wave_speed: float | None = None) -> StableStep:
+    """The estimate above for this mesh, its masses and contact springs (collective); ``wave_speed``
+    (mm/µs) instead of the material's dilatational speed (the EOS's, :func:`fem.eos.step_wave_speed`)."""
     from mpi4py import MPI
 
     altitudes = cell_altitudes(layout.coords, layout.cell_nodes)
-    omega = node_element_frequency(layout.cell_nodes, altitudes, material.dilatational_speed_mm_us, layout.n_local)
+    speed = material.dilatational_speed_mm_us if wave_speed is None else wave_speed
+    omega = node_element_frequency(layout.cell_nodes, altitudes, speed, layout.n_local)
     omega_sq = omega**2
     dt_elements = 2.0 / omega.max() if len(omega) else math.inf
     dt_combined = 2.0 / math.sqrt(omega_sq.max()) if len(omega) else math.inf

@@ -128,7 +128,7 @@ def test_eos_linear_is_the_same_code_path_bit_for_bit_with_no_state():
 def test_a_copper_sphere_on_a_rigid_wall_at_100_m_s_with_the_eos_closes_its_energy(plasticity):
     """R = 2 mm copper at 100 m/s on a rigid wall, h_contact = a/6 (≈ 1000 cells): stable, and the account
     (kinetic + deviatoric stored + EOS internal energy, which holds the viscous work, + plastic + contact)
-    closes within 2 % (measured 6.8e-5 elastic, 6.6e-4 Johnson–Cook)."""
+    closes within 2 % (measured 6.5e-5 elastic, 7.5e-4 Johnson–Cook)."""
     from mpi4py import MPI
 
     from fem.problem import FemProblem
