@@ -70,7 +70,12 @@ class FemModel:
         self.contact = PenaltyContact(fm, layout, problem)
         if len(self.contact.contacts) == 0:
             self.contact = None
-        self.step = stable_step(layout, problem.material, self.mass, self.contact, comm)
+        speed = None  # the elastic dilatational speed
+        if problem.eos == "mie-gruneisen":
+            from .eos import step_wave_speed
+
+            speed = step_wave_speed(problem.material)
+        self.step = stable_step(layout, problem.material, self.mass, self.contact, comm, wave_speed=speed)
         self.dt = choose_step(problem, self.step)
         imap = fm.mesh.topology.index_map(fm.dim)
         self.plastic = None  # the elastic path keeps no point state
@@ -82,6 +87,13 @@ class FemModel:
             self.plastic = PlasticForce(self.internal, layout, imap.size_local, problem.material, law, dt_us=self.dt,
                                         axisymmetric=fm.axisymmetric, heating=problem.heating)
             self.internal = self.plastic
+        self.eos = None  # the linear pressure keeps no EOS state
+        if problem.eos == "mie-gruneisen":
+            from .eos import EosForce
+
+            self.eos = EosForce(self.internal, layout, imap.size_local, problem.material, dt_us=self.dt,
+                                axisymmetric=fm.axisymmetric)
+            self.internal = self.eos
         self.u_fn = fem.Function(layout.V, name="displacement_mm")
         self.v_fn = fem.Function(layout.V, name="velocity_mm_us")
         v0 = np.zeros(layout.n_owned * bs)
@@ -137,6 +149,8 @@ class _Recorder:
             self.rows |= {"plastic_work": [], "max_plastic_strain": []}
             if model.plastic.heating is not None:
                 self.rows |= {"heat": [], "max_temperature": []}
+        if model.eos is not None:
+            self.rows |= {"viscous_work": [], "max_pressure": []}
 
     def sample(self) -> None:
         m = self.model
@@ -171,6 +185,9 @@ class _Recorder:
             if m.plastic.heating is not None:
                 self.rows["heat"].append(m.comm.allreduce(m.plastic.heat_by_body(m.n_bodies), op=MPI.SUM))
                 self.rows["max_temperature"].append(m.comm.allreduce(m.plastic.heating.max_temperature(), op=MPI.MAX))
+        if m.eos is not None:  # the viscous work is inside the stored (EOS) energy: reported, not added
+            self.rows["viscous_work"].append(m.comm.allreduce(float(m.eos.viscous.sum()), op=MPI.SUM))
+            self.rows["max_pressure"].append(m.comm.allreduce(m.eos.max_pressure(), op=MPI.MAX))
 
 
 def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
