@@ -25,6 +25,29 @@ Clipping at zero is LAMMPS's ``limit_damping``: a dashpot may not pull the
 grains together as they separate. Kuwabara–Kono's A is a material time, the
 same for every contact; c is stored per contact (``damping`` arrays).
 
+Velocity-dependent restitution (``contact.restitution = "fem-calibrated" |
+"table"``, compiled in only then: :func:`variable_contact`). The law is the
+same Walton–Braun law with a per-contact ``keep = 1 − ω`` instead of one
+constant, and two more history rows (restitution.py: H_KEEP, H_VMAX):
+
+    v_c = max over the steps since the contact closed of (δ_m − δ_{m−1})/h · s_c   (approach speed)
+    ω_c = ω(v_c)   fixed when the contact turns to unloading (its branch factor was 1, δ stops growing)
+
+ω(v) is :func:`table_omega`, linear in ln v between the table's points and
+held at the ends (taperchain/model/restitution.py, the same interpolation);
+s_c is the contact's speed scale (1, or V_y,ref/V_y,c for calibrated tables).
+Why the largest approach speed since closing: for two free bodies the approach
+speed is largest at first touch, so v_c is the impact speed (to O(h^2.5) from
+the first full step); in a chain started just touching a contact closes at a
+vanishing speed (the precursor) and its approach speed peaks as the pulse
+passes, which is the impact speed that contact sees. Why fixed at the turn:
+ω then depends only on the history before the turn, so the jump at the turn
+has a definite size and the located switch (restitution.py) places it to
+O(h²) exactly as for a constant ω; an ω read from the current approach speed
+would be ω(0) at every turn. A contact that reloads before opening keeps its
+v_c (the largest so far) and takes ω(v_c) again at its next turn; an open
+contact forgets it.
+
 Open below a floor: a contact counts as open while δ^(n−1) < FORCE_LAW_FLOOR =
 1e-200 (δ < 1e-133 mm for Hertz), so that the super-exponentially small
 precursor ahead of a pulse never forms subnormal numbers (kernel.py).
@@ -117,3 +140,45 @@ def contact(d, k, p1, p2, phi, keep, form, m, floor, lossy, correct, damping, c,
     elif damping == LINEAR_DASHPOT:
         f = max(loading + (c * rate if dd > 0.0 else 0.0), 0.0)
     return f, dd, new, loading
+
+
+@numba.njit(inline="always")
+def table_omega(speed, log_speeds, omegas):
+    """ω(v) of a table: linear in ln v between the points, the end values beyond them (v ≤ 0: the first).
+
+    ``log_speeds`` (K,) increasing ln v (v in mm/µs), ``omegas`` (K,); a table padded by repeating its last
+    point reads the same.
+    """
+    last = log_speeds.shape[0] - 1
+    if speed <= 0.0:
+        return omegas[0]
+    x = math.log(speed)
+    if x <= log_speeds[0]:
+        return omegas[0]
+    if x >= log_speeds[last]:
+        return omegas[last]
+    j = 1
+    while log_speeds[j] < x:
+        j += 1
+    t = (x - log_speeds[j - 1]) / (log_speeds[j] - log_speeds[j - 1])
+    return omegas[j - 1] + t * (omegas[j] - omegas[j - 1])
+
+
+@numba.njit(inline="always")
+def variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, log_speeds, omegas, form, m, floor, correct):
+    """(F, δ, φ_new, F_loading, keep, v_max) of one contact with ω(v) (module docstring).
+
+    As :func:`contact` lossy, undamped, with this contact's own ``keep`` = 1 − ω_c (history H_KEEP)
+    and ``vmax`` = v_c so far (H_VMAX, mm/µs); ``inv_h`` = 1/h of the current step (0 at the
+    initial force evaluation: no speed is taken), ``scale`` = s_c. The caller stores the new
+    history (δ, p1, φ_new, keep, v_max).
+    """
+    dd = d if d > floor else 0.0
+    if dd > p1:        # loading: the approach speed, its largest since closing
+        vmax = max(vmax, (dd - p1) * inv_h * scale)
+    elif dd > 0.0 and phi == 1.0:   # the turn to unloading: ω_c from v_c, fixed for this unloading
+        keep = 1.0 - table_omega(vmax, log_speeds, omegas)
+    f, dd, new, loading = contact(dd, k, p1, p2, phi, keep, form, m, floor, True, correct, NO_DAMPING, 0.0, 0.0)
+    if dd == 0.0:      # open: the next closing starts afresh
+        vmax = 0.0
+    return f, dd, new, loading, keep, vmax
