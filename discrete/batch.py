@@ -63,7 +63,7 @@ import numba
 import numpy as np
 
 from . import kernel as K
-from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below, variable_contact
+from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below, table_omega, turns, variable_contact
 from .restitution import may_turn, seed_factor
 from .observables import PEAK_THRESHOLD, first_peaks
 from .problem import AUTO_DURATION_CONTACTS_PER_GRAIN, ChainProblem
@@ -208,27 +208,27 @@ _C, _OFF = np.uint64(F_C * W), np.uint64(F_OFF * W)
 _VMAX, _INVH, _SCALE = np.uint64(F_VMAX * W), np.uint64(F_INVH * W), np.uint64(F_SCALE * W)
 _HS = tuple(np.uint64((F_HS + 3 * j) * W) for j in range(3))
 _ROW = np.uint64(FIELDS * W)
-_NO_ROW = np.zeros(1)   # the table of a kernel without ω(v) (never read)
+#: The ``tables`` argument of a kernel without ω(v) (never read).
+NO_TABLES = np.zeros((4, 1))
 _ONE = np.uint64(W)
 
 
 @numba.njit(inline="always")
-def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, rate, variable, log_speeds, omegas):
+def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, rate, variable):
     """Force of the contact stored in row ``r`` at overlap d: the shared law (contact_law.py).
 
     Its restitution history lives in the row's P (both switches), P2 and PHI
     (the located switch) slots (restitution.py); ``correct`` applies the located
     switch's turn correction (False where no lane turns). Damped: its dashpot
-    in the C slot, ``rate`` = δ̇. With ω(v) (``variable``, its table
-    ``log_speeds``, ``omegas``): the contact's own 1 − ω in KEEP, its largest
+    in the C slot, ``rate`` = δ̇. With ω(v) (``variable``): the contact's own
+    1 − ω in KEEP (read by :func:`_read_turns` where it turns), its largest
     approach speed in VMAX, 1/dt in INVH and its speed scale in SCALE.
     """
     p1 = S[r + _P + l]
-    if variable:
+    if variable:   # a turning contact's ω_c has been read (_read_turns)
         f, dd, new, _, kept, vmax = variable_contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l],
                                                      S[r + _KEEP + l], S[r + _VMAX + l], S[r + _INVH + l],
-                                                     S[r + _SCALE + l], log_speeds, omegas, form, m_exp, floor,
-                                                     correct)
+                                                     S[r + _SCALE + l], form, m_exp, floor, correct)
         S[r + _P2 + l] = p1
         S[r + _PHI + l] = new
         S[r + _P + l] = dd
@@ -244,6 +244,26 @@ def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, r
             S[r + _PHI + l] = new
         S[r + _P + l] = dd
     return f
+
+
+@numba.njit(inline="always")
+def _read_turns(S, r, tables, row, floor, width):
+    """ω(v): keep = 1 − ω(v_c), v_c → −v_c in every lane where row r's contact turns now (contact_law.turns).
+
+    The contact's overlap is in the row's D slot; its table is ``tables[row]``, ``tables[row + 1]``.
+    A branch-free count first: the table is read only where a lane turns (a read inside the force
+    loop made it ~17× slower).
+    """
+    count = 0
+    for lane in range(width):
+        l = np.uint64(lane)
+        count += turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor)
+    if count:
+        for lane in range(width):
+            l = np.uint64(lane)
+            if turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor):
+                S[r + _KEEP + l] = 1.0 - table_omega(S[r + _VMAX + l], tables, row)
+                S[r + _VMAX + l] = -S[r + _VMAX + l]
 
 
 @numba.njit(inline="always")
@@ -283,20 +303,20 @@ def _initial_forces(S, base, n, form, m_exp, floor, damping, width):
     for lane in range(width):
         l = np.uint64(lane)
         S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, False, False, False, floor, damping,
-                                  -S[r + _V + l], False, _NO_ROW, _NO_ROW)
+                                  -S[r + _V + l], False)
     for i in range(n - 1):
         q = r + _ROW
         for lane in range(width):
             l = np.uint64(lane)
             f = _contact(S, r, S[r + _U + l] - S[q + _U + l], l, form, m_exp, False, False, False, floor, damping,
-                         S[r + _V + l] - S[q + _V + l], False, _NO_ROW, _NO_ROW)
+                         S[r + _V + l] - S[q + _V + l], False)
             S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
             S[q + _FL + l] = f
         r = q
     for lane in range(width):
         l = np.uint64(lane)
         f = _contact(S, r, S[r + _U + l] + S[base + _OFF + l], l, form, m_exp, False, False, False, floor, damping,
-                     S[r + _V + l], False, _NO_ROW, _NO_ROW)
+                     S[r + _V + l], False)
         S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
 
 
@@ -315,7 +335,6 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
     (:func:`_predicted`); ``preload``: the tail wall's overlap is u + Δ;
     ``variable``: ω(v) from ``tables`` (4, K) (pair ln v, ω; wall ln v, ω).
     """
-    pv, pw, wv, ww = tables[0], tables[1], tables[2], tables[3]
     hh = hs + _ONE
     hk = hs + _ONE + _ONE
     damped = damping != NO_DAMPING
@@ -326,12 +345,21 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
         a0 = S[r + _A + l]
         S[r + _U + l] += S[r + hs + l] * S[r + _V + l] + S[r + hh + l] * a0
         S[r + _V + l] += S[r + hk + l] * a0
-        rate = -_predicted(S, r, l, hk) if damped else 0.0
-        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor, damping,
-                                  rate, variable, wv, ww)
+        if variable:   # the force after the head wall's ω_c is read
+            S[p + _D + l] = -S[r + _U + l]
+        else:
+            rate = -_predicted(S, r, l, hk) if damped else 0.0
+            S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor,
+                                      damping, rate, False)
+    if variable:
+        _read_turns(S, p, tables, 2, floor, width)
+        for lane in range(width):
+            l = np.uint64(lane)
+            S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor,
+                                      NO_DAMPING, 0.0, True)
     for i in range(front):
         q = r + _ROW
-        if located:
+        if located or variable:
             # two passes: the overlaps first, so that the located switch's
             # division is paid only in the rare rows where a contact turns
             fixes = 0
@@ -346,16 +374,18 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
                     fixes += ((dd > p1) != (S[r + _PHI + l] == 1.0)) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
                 else:
                     fixes += may_turn(seed_factor(dd, p1, S[r + _KEEP + l]), S[r + _PHI + l], p1, S[r + _P2 + l])
+            if variable:
+                _read_turns(S, r, tables, 0, floor, width)
             if fixes:
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, True, floor,
-                                                   NO_DAMPING, 0.0, variable, pv, pw))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, located, located,
+                                                   floor, NO_DAMPING, 0.0, variable))
             else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, False, floor,
-                                                   NO_DAMPING, 0.0, variable, pv, pw))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, located, False,
+                                                   floor, NO_DAMPING, 0.0, variable))
             r = q
             continue
         for lane in range(width):
@@ -363,15 +393,20 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
             u1 = _drift(S, q, r, l, hs, hh, hk)
             rate = _predicted(S, r, l, hk) - _predicted(S, q, l, hk) if damped else 0.0
             f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor, damping, rate,
-                         variable, pv, pw)
+                         False)
             _kick(S, r, q, l, hk, f)
         r = q
     if front == n - 1:
+        if variable:   # the tail wall's ω_c (never preloaded)
+            for lane in range(width):
+                l = np.uint64(lane)
+                S[r + _D + l] = S[r + _U + l]
+            _read_turns(S, r, tables, 2, floor, width)
         for lane in range(width):
             l = np.uint64(lane)
             rate = _predicted(S, r, l, hk) if damped else 0.0
             d = S[r + _U + l] + S[base + _OFF + l] if preload else S[r + _U + l]
-            f = _contact(S, r, d, l, form, m_exp, lossy, located, located, floor, damping, rate, variable, wv, ww)
+            f = _contact(S, r, d, l, form, m_exp, lossy, located, located, floor, damping, rate, variable)
             acc = (S[r + _FL + l] - f) * S[r + _M + l]
             S[r + _A + l] = acc
             S[r + _V + l] += S[r + hk + l] * acc
@@ -625,10 +660,6 @@ def _warm_up(integrate, n: int) -> None:
     E = np.zeros((1, EVENTS, W))
     E[0, _DONE] = -1.0
     integrate(S, E, np.zeros((1, W), dtype=np.bool_), n, np.zeros(1, dtype=np.int64), W, NO_TABLES)
-
-
-#: The ``tables`` argument of a kernel without ω(v) (never read).
-NO_TABLES = np.zeros((4, 1))
 
 
 def _tables(setup: ChainSetup) -> np.ndarray:

@@ -30,7 +30,7 @@ Velocity-dependent restitution (``contact.restitution = "fem-calibrated" |
 same Walton–Braun law with a per-contact ``keep = 1 − ω`` instead of one
 constant, and two more history rows (restitution.py: H_KEEP, H_VMAX):
 
-    v_c = max over the steps since the contact closed of (δ_m − δ_{m−1})/h · s_c   (approach speed)
+    v_c = max over the steps since the contact closed of (δ_m − δ_{m−1})/h · s_c   (approach speed, mm/µs)
     ω_c = ω(v_c)   fixed when the contact turns to unloading (its branch factor was 1, δ stops growing)
 
 ω(v) is :func:`table_omega`, linear in ln v between the table's points and
@@ -143,41 +143,62 @@ def contact(d, k, p1, p2, phi, keep, form, m, floor, lossy, correct, damping, c,
 
 
 @numba.njit(inline="always")
-def table_omega(speed, log_speeds, omegas):
+def table_omega(speed, tables, row):
     """ω(v) of a table: linear in ln v between the points, the end values beyond them (v ≤ 0: the first).
 
-    ``log_speeds`` (K,) increasing ln v (v in mm/µs), ``omegas`` (K,); a table padded by repeating its last
-    point reads the same.
+    ``tables[row]`` (K,) increasing ln v (v in mm/µs), ``tables[row + 1]`` (K,) ω; a table padded by
+    repeating its last point reads the same. (The 2-D array and a row, not row views: a view read in
+    the kernels' contact loop cost 70 ns per grain-step.)
     """
-    last = log_speeds.shape[0] - 1
+    last = tables.shape[1] - 1
     if speed <= 0.0:
-        return omegas[0]
+        return tables[row + 1, 0]
     x = math.log(speed)
-    if x <= log_speeds[0]:
-        return omegas[0]
-    if x >= log_speeds[last]:
-        return omegas[last]
+    if x <= tables[row, 0]:
+        return tables[row + 1, 0]
+    if x >= tables[row, last]:
+        return tables[row + 1, last]
     j = 1
-    while log_speeds[j] < x:
+    while tables[row, j] < x:
         j += 1
-    t = (x - log_speeds[j - 1]) / (log_speeds[j] - log_speeds[j - 1])
-    return omegas[j - 1] + t * (omegas[j] - omegas[j - 1])
+    t = (x - tables[row, j - 1]) / (tables[row, j] - tables[row, j - 1])
+    return tables[row + 1, j - 1] + t * (tables[row + 1, j] - tables[row + 1, j - 1])
 
 
 @numba.njit(inline="always")
-def variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, log_speeds, omegas, form, m, floor, correct):
+def turns(d, p1, phi, vmax, floor) -> bool:
+    """True where a contact with ω(v) turns to unloading with a new v_c: its ω_c is to be read now.
+
+    (δ clipped at the floor has not grown, it is closed, its branch factor was 1 (loading) and
+    v_max > 0: not yet read; :func:`variable_contact`.) The caller then sets keep = 1 − ω(v_max)
+    (:func:`table_omega`) and v_max = −v_max before calling :func:`variable_contact`.
+    """
+    dd = d if d > floor else 0.0
+    return (dd <= p1) & (dd > 0.0) & (phi == 1.0) & (vmax > 0.0)
+
+
+@numba.njit(inline="always")
+def variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, form, m, floor, correct):
     """(F, δ, φ_new, F_loading, keep, v_max) of one contact with ω(v) (module docstring).
 
     As :func:`contact` lossy, undamped, with this contact's own ``keep`` = 1 − ω_c (history H_KEEP)
-    and ``vmax`` = v_c so far (H_VMAX, mm/µs); ``inv_h`` = 1/h of the current step (0 at the
-    initial force evaluation: no speed is taken), ``scale`` = s_c. The caller stores the new
+    and ``vmax`` = ±v_c so far (H_VMAX, mm/µs); ``inv_h`` = 1/h of the current step (0 at the
+    initial force evaluation: no speed is taken), ``scale`` = s_c. Where :func:`turns`, the caller
+    has read keep = 1 − ω(v_max) from the contact's table and set v_max = −v_max first (the table
+    is read by the caller, which holds the array: an array passed down into these inlined scalar
+    functions cost ~70 ns per grain-step in reference counting). The caller stores the new
     history (δ, p1, φ_new, keep, v_max).
+
+    The sign of ``vmax`` caches the table look-up: negative once ``keep`` has been read for |v_max|,
+    positive when v_c has grown since. A closed contact that jitters about a constant overlap turns
+    at almost every step; without the cache each turn would pay a logarithm (measured: 84 against
+    3.6 ns per grain-step on N = 20). The numbers are the same: ω_c is a function of v_c alone.
     """
     dd = d if d > floor else 0.0
     if dd > p1:        # loading: the approach speed, its largest since closing
-        vmax = max(vmax, (dd - p1) * inv_h * scale)
-    elif dd > 0.0 and phi == 1.0:   # the turn to unloading: ω_c from v_c, fixed for this unloading
-        keep = 1.0 - table_omega(vmax, log_speeds, omegas)
+        speed = (dd - p1) * inv_h * scale
+        if speed > abs(vmax):
+            vmax = speed   # > 0: keep not yet read for it (< 0: keep is ω(|v_max|)'s, read at a turn)
     f, dd, new, loading = contact(dd, k, p1, p2, phi, keep, form, m, floor, True, correct, NO_DAMPING, 0.0, 0.0)
     if dd == 0.0:      # open: the next closing starts afresh
         vmax = 0.0

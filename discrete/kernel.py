@@ -69,7 +69,7 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below, variable_contact
+from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below, table_omega, turns, variable_contact
 from .restitution import H_FACTOR, H_KEEP, H_PREV, H_PREV2, H_VMAX
 
 # Layout of the ``events`` array shared with observables.py.
@@ -83,11 +83,10 @@ EV_GAP_FOUND, EV_GAP_STEP, EV_GAP_WHICH = 19, 20, 21   # a contact beyond the ne
 EV_SIZE = 22
 
 #: Rows of the ``features`` argument (:func:`feature_arrays`); the last five only with ω(v): each
-#: contact's speed scale, then ln v (mm/µs) and ω of the pair table and of the wall table.
+#: contact's speed scale, then ln v (mm/µs) and ω of the pair table (F_TABLE, + 1) and of the wall
+#: table (F_WALL_TABLE, + 1).
 F_DAMPING, F_GAP, F_TAIL_OFFSET, F_SPEED_SCALE, F_TABLE = 0, 1, 2, 3, 4
-
-#: The tables argument of a kernel without ω(v) (never read).
-NO_TABLE = np.zeros(1)
+F_WALL_TABLE = F_TABLE + 2
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -127,29 +126,18 @@ def build_kernel(spec: KernelSpec):
     damped = damping != NO_DAMPING
     variable = spec.variable
 
-    if variable:
-        @numba.njit(inline="always")
-        def step_tables(features, hk):
-            """(1/h of the step (0 at the initial evaluation, hk = 0), the pair table's ln v and ω, the wall's)."""
-            return (0.5 / hk if hk > 0.0 else 0.0), features[F_TABLE], features[F_TABLE + 1], \
-                features[F_TABLE + 2], features[F_TABLE + 3]
-    else:
-        @numba.njit(inline="always")
-        def step_tables(features, hk):
-            """Constant ω: no tables (compile-time constants, never read)."""
-            return 0.0, NO_TABLE, NO_TABLE, NO_TABLE, NO_TABLE
-
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, log_speeds, omegas):
+    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
         """(force, potential a·δⁿ) of contact ``j`` at overlap ``d`` (rate δ̇, dashpot c); updates its history.
 
-        With ω(v) (``variable``): 1/h of the step, the contact's speed scale and its table (contact_law.py).
+        With ω(v) (``variable``): 1/h of the step, the contact's speed scale and its table,
+        ``features[row]`` and ``features[row + 1]`` (contact_law.py).
         """
         if variable:
-            p1 = previous[H_PREV, j]
+            p1 = previous[H_PREV, j]   # a turning contact's ω_c has been read (read_turns)
             f, d, new, loading, kept, vmax = variable_contact(
                 d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], previous[H_KEEP, j],
-                previous[H_VMAX, j], inv_h, scale, log_speeds, omegas, form, m_exp, floor, correct)
+                previous[H_VMAX, j], inv_h, scale, form, m_exp, floor, correct)
             previous[H_PREV, j] = d
             previous[H_PREV2, j] = p1
             previous[H_FACTOR, j] = new
@@ -182,13 +170,16 @@ def build_kernel(spec: KernelSpec):
         """
         n = u.shape[0]
         pe = 0.0
-        inv_h, pair_v, pair_w, wall_v, wall_w = step_tables(features, hk)
+        inv_h = 0.0
+        if variable:   # ω(v): 1/h (no speed at the initial evaluation), and ω_c of the contacts that turn now
+            inv_h = 0.5 / hk if hk > 0.0 else 0.0
+            read_turns(u, previous, features)
         for i in range(n - 1):
             c, rate = 0.0, 0.0
             if damped:
                 c, rate = features[F_DAMPING, i], (v[i] + hk * acc[i]) - (v[i + 1] + hk * acc[i + 1])
             scale = features[F_SPEED_SCALE, i] if variable else 1.0
-            f, e = one_contact(u[i] - u[i + 1], k[i], previous, i, keep, c, rate, inv_h, scale, pair_v, pair_w)
+            f, e = one_contact(u[i] - u[i + 1], k[i], previous, i, keep, c, rate, inv_h, scale, features, F_TABLE)
             pe += e
             g[i + 1] = f
         g[0] = 0.0
@@ -197,7 +188,7 @@ def build_kernel(spec: KernelSpec):
             if damped:
                 c, rate = features[F_DAMPING, n - 1], -(v[0] + hk * acc[0])
             scale = features[F_SPEED_SCALE, n - 1] if variable else 1.0
-            f, e = one_contact(-u[0], k_head, previous, n - 1, keep, c, rate, inv_h, scale, wall_v, wall_w)
+            f, e = one_contact(-u[0], k_head, previous, n - 1, keep, c, rate, inv_h, scale, features, F_WALL_TABLE)
             pe += e
             g[0] = f
         g[n] = 0.0
@@ -209,10 +200,31 @@ def build_kernel(spec: KernelSpec):
             if preload:
                 d = u[n - 1] + features[F_TAIL_OFFSET, 0]
             scale = features[F_SPEED_SCALE, n] if variable else 1.0
-            f, e = one_contact(d, k_tail, previous, n, keep, c, rate, inv_h, scale, wall_v, wall_w)
+            f, e = one_contact(d, k_tail, previous, n, keep, c, rate, inv_h, scale, features, F_WALL_TABLE)
             pe += e
             g[n] = f
         return pe
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def read_turns(u, previous, features):
+        """keep = 1 − ω(v_c) and v_c → −v_c (read) in the history of every contact that turns now (contact_law.turns).
+
+        A branch-free count over the pairs first; the tables are read only in the rare step where one
+        turns (a table read inside the force loop cost ~30–80 ns per grain-step: it is not vectorised).
+        """
+        n = u.shape[0]
+        count = 0
+        for i in range(n - 1):
+            count += turns(u[i] - u[i + 1], previous[H_PREV, i], previous[H_FACTOR, i], previous[H_VMAX, i], floor)
+        if count:
+            for i in range(n - 1):
+                if turns(u[i] - u[i + 1], previous[H_PREV, i], previous[H_FACTOR, i], previous[H_VMAX, i], floor):
+                    previous[H_KEEP, i] = 1.0 - table_omega(previous[H_VMAX, i], features, F_TABLE)
+                    previous[H_VMAX, i] = -previous[H_VMAX, i]
+        for j, d, on in ((n - 1, -u[0], head_wall), (n, u[n - 1], tail_wall)):
+            if on and turns(d, previous[H_PREV, j], previous[H_FACTOR, j], previous[H_VMAX, j], floor):
+                previous[H_KEEP, j] = 1.0 - table_omega(previous[H_VMAX, j], features, F_WALL_TABLE)
+                previous[H_VMAX, j] = -previous[H_VMAX, j]
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def gap_closed(u, gaps, offset):
