@@ -46,7 +46,10 @@ has a definite size and the located switch (restitution.py) places it to
 O(h²) exactly as for a constant ω; an ω read from the current approach speed
 would be ω(0) at every turn. A contact that reloads before opening keeps its
 v_c (the largest so far) and takes ω(v_c) again at its next turn; an open
-contact forgets it.
+contact forgets it. The kernels call :func:`turns` for every contact before
+their force loop and, only where one turns, set keep = 1 − :func:`table_omega`
+and v_c → −v_c (the sign marks ω as read for this v_c); then
+:func:`variable_contact` in the force loop (docs/discrete_features.md).
 
 Open below a floor: a contact counts as open while δ^(n−1) < FORCE_LAW_FLOOR =
 1e-200 (δ < 1e-133 mm for Hertz), so that the super-exponentially small
