@@ -86,21 +86,36 @@ def main(argv=None) -> int:
     parser.add_argument("--fem-elastic", metavar="DIR", help="output of the FEM elastic run")
     parser.add_argument("--run-fem", action="store_true", help="run both FEM chains here (slow)")
     parser.add_argument("--print-keys", action="store_true", help="print the shared --set keys and stop")
+    parser.add_argument("--tables", metavar="DIR", help="read the fem-calibrated tables from DIR (default: the "
+                                                       "model's taperchain/model/calibration/)")
     parser.add_argument("--out", help="write the figures as JSON here")
     args = parser.parse_args(argv)
     if args.print_keys:
         print(" ".join(f"--set {k}" for k in keys(args.speed_m_s)))
         return 0
+    if args.tables:
+        import taperchain.model.restitution as R
+        from discrete.problem import problem_of
+
+        R.CALIBRATION_DIR = Path(args.tables)
+        problem_of.cache_clear()
     discrete = discrete_runs(args.speed_m_s)
     if args.run_fem:
         fem = {"calibrated": fem_run(True, args.speed_m_s), "elastic": fem_run(False, args.speed_m_s)}
-    elif args.fem_plastic and args.fem_elastic:
+    elif args.fem_plastic:
         fem = {"calibrated": args.fem_plastic, "elastic": args.fem_elastic}
     else:
-        print("bridge_fem: give --fem-plastic DIR --fem-elastic DIR, or --run-fem", file=sys.stderr)
+        print("bridge_fem: give --fem-plastic DIR [--fem-elastic DIR], or --run-fem", file=sys.stderr)
         return 2
-    result = {name: compare(discrete[name], fem[name], speed_m_s=args.speed_m_s, window_us=args.window_us)
-              for name in ("calibrated", "elastic")}
+    # calibrated discrete against the plastic FEM; the elastic discrete chain against the elastic FEM chain
+    # when given, and against the plastic one (what the seed's model would say of the plastic chain)
+    result = {"calibrated": compare(discrete["calibrated"], fem["calibrated"], speed_m_s=args.speed_m_s,
+                                    window_us=args.window_us),
+              "elastic_vs_plastic_fem": compare(discrete["elastic"], fem["calibrated"], speed_m_s=args.speed_m_s,
+                                                window_us=args.window_us)}
+    if fem["elastic"] is not None:
+        result["elastic"] = compare(discrete["elastic"], fem["elastic"], speed_m_s=args.speed_m_s,
+                                    window_us=args.window_us)
     result["speed_m_s"], result["window_us"] = args.speed_m_s, args.window_us
     text = json.dumps(result, indent=1)
     print(text)
