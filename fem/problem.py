@@ -60,6 +60,9 @@ class FemProblem:
     Equation of state (:mod:`fem.eos`)
         eos : "linear" (the volumetric stress K tr ε of the elastic model: no EOS state) | "mie-gruneisen"
             (the material's Mie–Grüneisen pressure with artificial bulk viscosity; with or without plasticity).
+    Finite strain (:mod:`fem.finite_strain`)
+        finite_strain : F = Fe·Fp with Hencky elasticity, total Lagrangian (axisymmetric only; not with
+            eos = "mie-gruneisen"); False: the small-strain code path unchanged.
     Time stepping and contact
         dt_safety : time step = dt_safety × the estimated stable step (:mod:`fem.timestep`).
         timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
@@ -97,6 +100,7 @@ class FemProblem:
     rate: bool = False
     heating: bool = False
     eos: str = "linear"
+    finite_strain: bool = False
     dt_safety: float = 0.9
     timestep_us: float | None = None
     penalty_factor: float = 5.0
@@ -151,6 +155,10 @@ class FemProblem:
                 eos_params(m)
             except ValueError as exc:
                 raise ProblemError("material", str(exc)) from None
+        _check(not self.finite_strain or self.dim == 2, "finite_strain", "only for dim = 2 (axisymmetric) so far",
+               self.finite_strain)
+        _check(not self.finite_strain or self.eos == "linear", "finite_strain",
+               'not with eos = "mie-gruneisen" yet', self.finite_strain)
         _check(self.velocity_m_s > 0, "velocity_m_s", "> 0", self.velocity_m_s)
         _check(0 < self.dt_safety <= 1, "dt_safety", "in (0, 1]", self.dt_safety)
         _check(self.penalty_factor > 0, "penalty_factor", "> 0", self.penalty_factor)

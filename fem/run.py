@@ -79,7 +79,16 @@ class FemModel:
         self.dt = choose_step(problem, self.step)
         imap = fm.mesh.topology.index_map(fm.dim)
         self.plastic = None  # the elastic path keeps no point state
-        if problem.plasticity != "none":
+        if problem.finite_strain:  # fem/finite_strain.py: the whole internal force (K is not used)
+            from .finite_strain import FiniteStrainForce
+            from .flow_stress import flow_law
+
+            law = flow_law(problem.material, problem.plasticity, rate=problem.rate) if problem.plasticity != "none" else None
+            self.internal = FiniteStrainForce(self.internal, layout, imap.size_local, problem.material, law, dt_us=self.dt,
+                                              heating=problem.heating)
+            if law is not None:
+                self.plastic = self.internal
+        elif problem.plasticity != "none":
             from .flow_stress import flow_law
             from .plasticity import PlasticForce
 

@@ -62,7 +62,7 @@ AUTO_SAMPLES_PER_CONTACT = 200.0
 AUTO_FIELDS_PER_CONTACT = 4.0
 #: Effects this build's FEM has: effect key → the values it accepts.
 IMPLEMENTED_EFFECTS = {"plasticity": ("none", "linear", "johnson-cook"), "rate": (False, True), "heating": (False, True),
-                       "eos": ("linear", "mie-gruneisen"), "finite_strain": (False, None)}
+                       "eos": ("linear", "mie-gruneisen"), "finite_strain": (False, True, None)}
 #: FemProblem field → the scene key that sets it (for errors the FEM core raises).
 SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "degree": "fem.degree",
              "penalty_factor": "fem.penalty_factor", "max_penetration_fraction": "fem.max_penetration",
@@ -71,7 +71,7 @@ SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "de
              "h_contact_mm": "mesh.h_contact_mm", "h_bulk_mm": "mesh.h_bulk_mm", "symmetry": "mesh.symmetry",
              "wall_size_mm": "mesh.wall_size_mm", "velocity_m_s": "impact.velocity_m_s",
              "plasticity": "effects.plasticity", "rate": "effects.rate", "heating": "effects.heating",
-             "eos": "effects.eos", "material": "chain.material"}
+             "eos": "effects.eos", "finite_strain": "effects.finite_strain", "material": "chain.material"}
 
 
 def check(scene: Scene) -> None:
@@ -81,13 +81,16 @@ def check(scene: Scene) -> None:
         if value not in allowed:
             shown = ", ".join("auto" if a is None else str(a).lower() for a in allowed)
             raise SceneError(f"effects.{name}", f"= {_toml(value)} is not in this build's FEM yet (allowed: {shown}); "
-                                                "the FEM here is small-strain "
-                                                "(J2 plasticity: effects.plasticity, effects.rate, effects.heating; effects.eos)")
+                                                "(J2 plasticity: effects.plasticity, effects.rate, effects.heating; "
+                                                "effects.eos; effects.finite_strain)")
     unknown = [s for s in scene.outputs.series if s not in SERIES_OF[NAME]]
     if unknown:
         raise SceneError("outputs.series", f'"{unknown[0]}" is not recorded by the fem solver; allowed: '
                                            + ", ".join(SERIES_OF[NAME]))
-    check_contact_resolution(problem_of(scene))
+    problem = problem_of(scene)
+    check_contact_resolution(problem)
+    if problem.finite_strain:
+        check_patches(problem)
 
 
 def check_contact_resolution(problem: FemProblem) -> None:
@@ -107,6 +110,48 @@ def check_contact_resolution(problem: FemProblem) -> None:
                              f"{2.0 * c.radius_mm:.3g} mm Hertz contact of {name} at "
                              f"{problem.velocity_m_s:g} m/s; needs ≥ {MIN_ELEMENTS_ACROSS_CONTACT:g} "
                              f"(h ≤ {need:.3g} mm; auto gives a/10)")
+
+
+def check_patches(problem: FemProblem) -> None:
+    """With finite strain, refuse contact patches smaller than the predicted plastic contact radius
+    (:func:`fem.finite_strain.predicted_contact`, a/R times the smaller radius of the contact) or, when
+    that is beyond the largest patch the mesher makes (PATCH_MAX_FRACTION·R), smaller than that largest patch."""
+    from meshes.sizing import PATCH_MAX_FRACTION, plan_mesh
+
+    from .finite_strain import predicted_contact
+    from .flow_stress import flow_law
+
+    if problem.plasticity == "none":
+        return
+    law = flow_law(problem.material, problem.plasticity, rate=False)
+    _, a_over_r = predicted_contact(problem.material, law.code, law.params, problem.velocity_m_s)
+    for c in plan_mesh(mesh_request(problem)).contacts:
+        if c.kind == "none":
+            continue
+        radius = min(problem.radii_mm[g] for g in (c.left, c.right) if 0 <= g < problem.spheres)
+        need = min(a_over_r * radius, PATCH_MAX_FRACTION * radius)
+        if c.patch_mm < need * (1.0 - 1e-9):
+            factor = need / c.radius_mm
+            raise SceneError("mesh.patch_factor", f"= {problem.patch_factor:g} tags {c.patch_mm:.3g} mm patches at "
+                             f"{_contact_name(c.left, c.right, problem.spheres)}, but finite strain at "
+                             f"{problem.velocity_m_s:g} m/s predicts a {a_over_r * radius:.3g} mm plastic contact "
+                             f"radius; needs ≥ {math.ceil(factor * 10) / 10:g}")
+
+
+def resolve_finite_strain(scene: Scene, material) -> bool:
+    """effects.finite_strain: true/false as given; "auto" (None) by :func:`fem.finite_strain.auto_finite_strain`
+    (on when the predicted plastic strain of the impact is ≥ 5 %), refused with the EOS when it would be on."""
+    value = scene.effects.finite_strain
+    if value is not None:
+        return bool(value)
+    from .finite_strain import AUTO_STRAIN, auto_finite_strain
+
+    on = auto_finite_strain(material, scene.effects.plasticity, scene.impact.velocity_m_s)
+    if on and scene.effects.eos != "linear":
+        raise SceneError("effects.finite_strain", f'= auto turns finite strain on at {scene.impact.velocity_m_s:g} m/s '
+                         f'(predicted plastic strain ≥ {AUTO_STRAIN:g}), which is not implemented with '
+                         f'effects.eos = "{scene.effects.eos}"; set effects.finite_strain = false')
+    return on
 
 
 def problem_of(scene: Scene, *, field_dir: str | None = None) -> FemProblem:
@@ -134,6 +179,7 @@ def problem_of(scene: Scene, *, field_dir: str | None = None) -> FemProblem:
             duration_us=duration, sample_interval_us=interval, force_window_us=f.force_window_us,
             stop_after_peaks=auto_duration, field_interval_us=field_interval,
             plasticity=scene.effects.plasticity, rate=scene.effects.rate, heating=scene.effects.heating, eos=scene.effects.eos,
+            finite_strain=resolve_finite_strain(scene, material),
             field_dir=field_dir or ("fields" if field_interval else None), radii_key=radii_key, source=scene.source)
     except ProblemError as exc:
         raise _scene_error(exc) from None

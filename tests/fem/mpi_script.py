@@ -99,6 +99,10 @@ def main(argv) -> None:
         fields = dict(arguments)
         if "radii_mm" in fields:
             fields["radii_mm"] = tuple(fields["radii_mm"])
+        if isinstance(fields.get("material"), str):  # by name (a Material is not JSON)
+            from taperchain.model.materials import MATERIALS
+
+            fields["material"] = MATERIALS[fields["material"]]
         numbers = run_numbers(comm, fields)
     if comm.rank == 0:
         out.write_text(json.dumps(numbers))

@@ -1,0 +1,329 @@
+"""Finite strain: multiplicative F = Fe·Fp, Hencky (logarithmic) elasticity, J2 return in principal
+logarithmic strains; total Lagrangian, axisymmetric P1 triangles at the reference quadrature points.
+
+Formulation (Simo 1992, CMAME 99, 61–112; Eterovic & Bathe 1990, IJNME 30, 1099–1114; Simo & Hughes,
+*Computational Inelasticity*, 1998, §9.1–9.3, Box 9.1)::
+
+    F = I + ∇₀u,  axisymmetric in (r, z, θ): F = [[1 + ∂u_r/∂R, ∂u_r/∂Z, 0], [∂u_z/∂R, 1 + ∂u_z/∂Z, 0], [0, 0, 1 + u_r/R]]
+    state: C_p⁻¹ = F_p⁻¹ F_p⁻ᵀ (symmetric, rr zz θθ rz), ε̄_p            (C_p⁻¹ = I at rest)
+    trial: b_e = F C_p⁻¹ Fᵀ = Σ λ_i² n_i⊗n_i,  ε_e,i = ln λ_i                 (principal, n_i shared with τ)
+    Hencky: τ_i = K tr ε_e + 2μ dev ε_e,i,  ψ = ½ K (tr ε_e)² + μ |dev ε_e|²   (per reference volume)
+    J2 on τ: the small-strain radial return of :func:`fem.plasticity.plastic_increment` on the principal
+        deviator, q = √(3/2 |dev τ|²) ≤ σ_y(ε̄_p); ε_e,i ← ε_e,i − (3/2) Δε̄ s_i/q (exponential map: plastic
+        incompressibility exact, det F_p = 1)
+    update: b_e = Σ exp(2 ε_e,i) n_i⊗n_i,  C_p⁻¹ = F⁻¹ b_e F⁻ᵀ
+    P = τ F⁻ᵀ,  f_int,a = Σ_q P·∇₀N_a w_q (+ P_θθ N_a/R on the r row),  w_q = 2π R_q |det J| ω_q
+    plastic work += σ_y Δε̄ w_q (τ:d_p per reference volume, the backward-Euler dissipation)
+
+With u → 0 this is the small-strain model to O(|∇u|²) (ln(1 + ε) = ε + O(ε²), P = σ + O(ε²)); any
+rigid rotation Q of a state (F → QF) leaves b_e's eigenvalues, ψ, |τ| and the return unchanged
+(b_e → Q b_e Qᵀ, C_p⁻¹ unchanged): the model is objective by construction (tests/fem/test_finite_strain.py).
+
+The 2 × 2 in-plane block of b_e is diagonalised in closed form; θθ is a principal direction.
+Heating (:mod:`fem.heating`) composes as in :mod:`fem.plasticity`: the same staggered ΔT = β σ_y Δε̄/(ρ c_p)
+and the JC factor (1 − T*ᵐ) on A, B. Not implemented (refused by :class:`fem.problem.FemProblem`):
+3-D meshes and the Mie–Grüneisen EOS with finite strain.
+
+The ``"auto"`` rule (:func:`predicted_plastic_strain`, docs/finite_strain.md): the representative plastic
+strain of a fully plastic sphere-on-rigid-wall impact (Tabor's 0.2 a/R, with the contact radius from the
+impact energy spent against a mean pressure 3 σ_y(ε_rep)); finite strain on when it is ≥ AUTO_STRAIN.
+
+Units: mm, GPa, kN, J.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .flow_stress import LINEAR, flow_stress, thermal_factor
+from .plasticity import plastic_increment, point_geometry, static_flow_stress
+
+#: ``effects.finite_strain = "auto"`` switches finite strain on at or above this predicted plastic strain.
+AUTO_STRAIN = 0.05
+#: Tabor's representative strain of a spherical indentation: ε_rep = TABOR · a/R.
+TABOR = 0.2
+#: Mean contact pressure of a fully plastic contact / flow stress (Tabor's constraint factor).
+CONSTRAINT = 3.0
+
+
+def predicted_contact(material, law_code, law_params, v_m_s: float):
+    """(ε_rep, a/R) predicted for a fully plastic sphere hitting a rigid wall at v (independent of R).
+
+    Energy: ½ m v² = ∫ p_m π a² dδ with a² = 2Rδ, p_m = 3 σ_y(ε_rep) ⇒ δ/R = (v/3)·√(2ρ/σ_y), a/R = √(2δ/R),
+    ε_rep = 0.2 a/R; σ_y at ε_rep by fixed-point iteration (static flow stress). An upper-bound
+    estimate (no elastic part, no rebound); the measured maximum ε̄_p at the contact is larger."""
+    v = v_m_s / 1000.0
+    rho = material.density_mg_mm3
+    eps = 0.0
+    for _ in range(50):
+        sigma = flow_stress(law_code, law_params, eps, 0.0, 1.0)[0]
+        delta = v * math.sqrt(2.0 * rho / (3.0 * CONSTRAINT * sigma))  # δ/R
+        a = math.sqrt(2.0 * delta)
+        new = TABOR * a
+        if abs(new - eps) < 1e-12:
+            break
+        eps = new
+    return eps, a
+
+
+def predicted_plastic_strain(material, law_code, law_params, v_m_s: float) -> float:
+    return predicted_contact(material, law_code, law_params, v_m_s)[0]
+
+
+def auto_finite_strain(material, plasticity: str, v_m_s: float) -> bool:
+    """The ``"auto"`` rule: on iff plasticity is on and the predicted plastic strain is ≥ AUTO_STRAIN
+    (elastic impacts stay small-strain: their strains are ≈ the yield strain, < 1 %)."""
+    if plasticity == "none":
+        return False
+    from .flow_stress import flow_law
+
+    law = flow_law(material, plasticity, rate=False)
+    return predicted_plastic_strain(material, law.code, law.params, v_m_s) >= AUTO_STRAIN
+
+
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _eig2(x, y, z):
+    """Eigenvalues (l1 ≥ l2) and the unit eigenvector (c, s) of l1 of [[x, y], [y, z]]."""
+    m = 0.5 * (x + z)
+    h = 0.5 * (x - z)
+    rad = math.sqrt(h * h + y * y)
+    phi = 0.5 * math.atan2(y, h) if rad > 0.0 else 0.0
+    return m + rad, m - rad, math.cos(phi), math.sin(phi)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0, code, params, dt, out):
+    """One point: trial b_e from F and C_p⁻¹ = cp (rr, zz, θθ, rz; replaced when ``update``), the return
+    (``update`` only; sy0 = inf: elastic), then out = [P_rr, P_rz, P_zr, P_zz, P_θθ, ψ, q, Δε̄, σ_y].
+
+    P_iJ: row i spatial, column J reference. Reference form of the kernel below (tests use it)."""
+    # b_e = F C_p⁻¹ Fᵀ, in-plane block (F2 = [[Frr, Frz], [Fzr, Fzz]])
+    a00 = Frr * cp[0] + Frz * cp[3]
+    a01 = Frr * cp[3] + Frz * cp[1]
+    a10 = Fzr * cp[0] + Fzz * cp[3]
+    a11 = Fzr * cp[3] + Fzz * cp[1]
+    bx = a00 * Frr + a01 * Frz
+    by = a00 * Fzr + a01 * Fzz
+    bz = a10 * Fzr + a11 * Fzz
+    bt = Ftt * Ftt * cp[2]
+    l1, l2, c, s = _eig2(bx, by, bz)
+    e1, e2, e3 = 0.5 * math.log(l1), 0.5 * math.log(l2), 0.5 * math.log(bt)
+    tr = e1 + e2 + e3
+    mean = tr / 3.0
+    d1, d2, d3 = e1 - mean, e2 - mean, e3 - mean
+    s1, s2, s3 = 2.0 * mu * d1, 2.0 * mu * d2, 2.0 * mu * d3
+    qq = 1.5 * (s1 * s1 + s2 * s2 + s3 * s3)
+    d, sy = 0.0, sy0
+    if update and qq > sy0 * sy0:
+        q = math.sqrt(qq)
+        d, sy = plastic_increment(q, ebar, sy0, h0, mu, code, params, dt)
+        if d > 0.0:
+            flow = 1.5 * d / q
+            d1 -= flow * s1
+            d2 -= flow * s2
+            d3 -= flow * s3
+            shrink = 1.0 - 3.0 * mu * d / q
+            s1, s2, s3 = s1 * shrink, s2 * shrink, s3 * shrink
+    t1, t2, t3 = bulk * tr + s1, bulk * tr + s2, bulk * tr + s3
+    # τ in-plane = t1 n1n1 + t2 n2n2, n1 = (c, s), n2 = (−s, c)
+    txx = t1 * c * c + t2 * s * s
+    txy = (t1 - t2) * c * s
+    tyy = t1 * s * s + t2 * c * c
+    det = Frr * Fzz - Frz * Fzr
+    # F⁻ᵀ = [[Fzz, −Fzr], [−Frz, Frr]]/det; P = τ F⁻ᵀ
+    out[0] = (txx * Fzz - txy * Frz) / det
+    out[1] = (-txx * Fzr + txy * Frr) / det
+    out[2] = (txy * Fzz - tyy * Frz) / det
+    out[3] = (-txy * Fzr + tyy * Frr) / det
+    out[4] = t3 / Ftt
+    out[5] = 0.5 * bulk * tr * tr + mu * (d1 * d1 + d2 * d2 + d3 * d3)
+    out[6] = math.sqrt(1.5 * (s1 * s1 + s2 * s2 + s3 * s3))
+    out[7] = d
+    out[8] = sy
+    if update and d > 0.0:
+        # b_e = Σ exp(2 ε_e,i) n_i n_i, C_p⁻¹ = F⁻¹ b_e F⁻ᵀ (F⁻¹ = [[Fzz, −Frz], [−Fzr, Frr]]/det)
+        b1, b2 = math.exp(2.0 * (d1 + mean)), math.exp(2.0 * (d2 + mean))
+        bxx = b1 * c * c + b2 * s * s
+        bxy = (b1 - b2) * c * s
+        byy = b1 * s * s + b2 * c * c
+        i00, i01, i10, i11 = Fzz / det, -Frz / det, -Fzr / det, Frr / det
+        m00 = i00 * bxx + i01 * bxy
+        m01 = i00 * bxy + i01 * byy
+        m10 = i10 * bxx + i11 * bxy
+        m11 = i10 * bxy + i11 * byy
+        cp[0] = m00 * i00 + m01 * i01
+        cp[3] = m00 * i10 + m01 * i11
+        cp[1] = m10 * i10 + m11 * i11
+        cp[2] = math.exp(2.0 * (d3 + mean)) / (Ftt * Ftt)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yield_stress, slope, plastic, work,
+                        mu, bulk, code, params, dt, update, f, psi, mises, temperature, thermal):
+    """Total-Lagrangian internal force (``update``: f += Σ Pᵀ∇₀N w, the return, the state) or only the
+    points' ψ and q at the current state (``update`` False: nothing else changes), over the rank's cells.
+    Returns the number of points that yielded. Arguments as :func:`fem.plasticity.axisymmetric_update`;
+    cp_inv (n, 3, 4); psi, mises (n, 3) receive ψ (GPa = J/mm³) and q (GPa)."""
+    heating = temperature.shape[0] > 0
+    hot = params.copy()
+    out = np.empty(9)
+    cp = np.empty(4)
+    yielded = 0
+    for c in range(cells.shape[0]):
+        n0, n1, n2 = cells[c, 0], cells[c, 1], cells[c, 2]
+        ur0, uz0 = u[2 * n0], u[2 * n0 + 1]
+        ur1, uz1 = u[2 * n1], u[2 * n1 + 1]
+        ur2, uz2 = u[2 * n2], u[2 * n2 + 1]
+        g00, g01, g10, g11, g20, g21 = grad[c, 0, 0], grad[c, 0, 1], grad[c, 1, 0], grad[c, 1, 1], grad[c, 2, 0], \
+            grad[c, 2, 1]
+        Frr = 1.0 + g00 * ur0 + g10 * ur1 + g20 * ur2
+        Frz = g01 * ur0 + g11 * ur1 + g21 * ur2
+        Fzr = g00 * uz0 + g10 * uz1 + g20 * uz2
+        Fzz = 1.0 + g01 * uz0 + g11 * uz1 + g21 * uz2
+        for q in range(3):
+            Ftt = 1.0 + (shape[q, 0] * ur0 + shape[q, 1] * ur1 + shape[q, 2] * ur2) * inv_r[c, q]
+            for k in range(4):
+                cp[k] = cp_inv[c, q, k]
+            theta = 1.0
+            if heating and update:
+                theta = thermal_factor(temperature[c, q], thermal)
+                hot[0], hot[1] = theta * params[0], theta * params[1]
+                point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, True, ebar[c, q], yield_stress[c, q],
+                               slope[c, q], code, hot, dt, out)
+            else:
+                point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar[c, q], yield_stress[c, q],
+                               slope[c, q], code, params, dt, out)
+            psi[c, q] = out[5]
+            mises[c, q] = out[6]
+            if not update:
+                continue
+            d, sy = out[7], out[8]
+            if d > 0.0:
+                for k in range(4):
+                    cp_inv[c, q, k] = cp[k]
+                ebar[c, q] += d
+                if heating:
+                    temperature[c, q] += thermal[0] * sy * d
+                    s_hot, h_hot = static_flow_stress(code, hot, ebar[c, q], sy, d, dt)
+                    cooler = thermal_factor(temperature[c, q], thermal)
+                    if cooler != theta:
+                        scale = cooler / theta if theta > 0.0 else 0.0
+                        s_hot, h_hot = s_hot * scale, h_hot * scale
+                    yield_stress[c, q], slope[c, q] = s_hot, h_hot
+                else:
+                    yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
+                work[c] += sy * d * weight[c, q]
+                plastic[c] = 1
+                yielded += 1
+            w = weight[c, q]
+            Prr, Prz, Pzr, Pzz, hoop = out[0] * w, out[1] * w, out[2] * w, out[3] * w, out[4] * w * inv_r[c, q]
+            f[2 * n0] += Prr * g00 + Prz * g01 + hoop * shape[q, 0]
+            f[2 * n0 + 1] += Pzr * g00 + Pzz * g01
+            f[2 * n1] += Prr * g10 + Prz * g11 + hoop * shape[q, 1]
+            f[2 * n1 + 1] += Pzr * g10 + Pzz * g11
+            f[2 * n2] += Prr * g20 + Prz * g21 + hoop * shape[q, 2]
+            f[2 * n2 + 1] += Pzr * g20 + Pzz * g21
+    return yielded
+
+
+class FiniteStrainForce:
+    """f_int of the finite-strain model (an :class:`fem.internal_force.InternalForce`), axisymmetric.
+
+    elastic : the :class:`fem.elastic.ElasticForce` (only its vector and ghost exchange are used: K is not);
+    law : :class:`fem.flow_stress.FlowLaw` or None (Hencky elastic, no return); heating as
+    :class:`fem.plasticity.PlasticForce`, whose reporting interface this class has.
+    """
+
+    def __init__(self, elastic, layout, n_cells: int, material, law, *, dt_us: float, heating: bool = False):
+        self.elastic = elastic
+        self.layout = layout
+        self.bs = layout.bs
+        if self.bs != 2:
+            raise ValueError("finite strain is axisymmetric only (dim = 2)")
+        self.geometry = g = point_geometry(layout.coords, layout.cell_nodes[:n_cells], axisymmetric=True)
+        self.law = law
+        self.mu = material.shear_GPa
+        self.bulk = material.lame_GPa + 2.0 * material.shear_GPa / 3.0
+        self.dt = float(dt_us)
+        n, nq = g.weight.shape
+        self.cp_inv = np.zeros((n, nq, 4))
+        self.cp_inv[:, :, :3] = 1.0
+        self.ebar = np.zeros((n, nq))
+        if law is None:
+            self.code, self.params = LINEAR, np.array([math.inf, 0.0])
+            self.yield_stress = np.full((n, nq), math.inf)
+            self.slope = np.zeros((n, nq))
+        else:
+            self.code, self.params = law.code, law.params
+            self.yield_stress = np.full((n, nq), law.initial_yield_GPa)
+            self.slope = np.full((n, nq), flow_stress(law.code, law.params, 0.0, 0.0, 1.0)[1])
+        self.plastic = np.zeros(n, dtype=np.uint8)
+        self.work = np.zeros(n)
+        self.psi = np.zeros((n, nq))
+        self.mises = np.zeros((n, nq))
+        self.yielded_points = 0
+        self.cell_body = layout.body[g.cells[:, 0]] if n else np.zeros(0, np.int32)
+        self.n_owned = elastic.n_owned
+        self._node_energy = None
+        self.heating = None
+        self._temperature, self._thermal = np.zeros((0, 0)), np.zeros(4)
+        if heating:
+            from .heating import Heating
+
+            if law is None or law.code == LINEAR:
+                raise ValueError("heating softens by Johnson–Cook's (1 − T*ᵐ): it needs the Johnson–Cook law")
+            self.heating = Heating((n, nq), material)
+            self._temperature, self._thermal = self.heating.temperature, self.heating.thermal
+
+    def _kernel(self, u, f, update: bool):
+        g = self.geometry
+        return axisymmetric_finite(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, self.cp_inv, self.ebar,
+                                   self.yield_stress, self.slope, self.plastic, self.work, self.mu, self.bulk,
+                                   self.code, self.params, self.dt, update, f, self.psi, self.mises,
+                                   self._temperature, self._thermal)
+
+    def force(self, u: np.ndarray, out: np.ndarray) -> None:
+        e = self.elastic
+        if not e.parallel:
+            out[:] = 0.0
+            self.yielded_points = self._kernel(u, out, True)
+            return
+        f = e._vector
+        f.array[:] = 0.0
+        self.yielded_points = self._kernel(u, f.array, True)
+        f.scatter_reverse(e._add)
+        out[:] = f.array[: len(out)]
+
+    def energy(self, u: np.ndarray) -> np.ndarray:
+        """(n_owned,) stored Hencky energy per node (J), each cell's Σ ψ w split equally between its nodes."""
+        g = self.geometry
+        self._kernel(u, np.zeros(0), False)
+        cell = np.sum(self.psi * g.weight, axis=1) / 3.0
+        node = np.bincount(g.cells.ravel(), weights=np.repeat(cell, 3), minlength=self.layout.n_local)
+        if not self.elastic.parallel:
+            return node[: self.n_owned]
+        from dolfinx import la
+
+        if self._node_energy is None:
+            self._node_energy = la.vector(self.layout.V.dofmap.index_map, 1)
+        v = self._node_energy
+        v.array[:] = node
+        v.scatter_reverse(la.InsertMode.add)
+        return v.array[: self.n_owned].copy()
+
+    def plastic_work_by_body(self, n_bodies: int) -> np.ndarray:
+        return np.bincount(self.cell_body, weights=self.work, minlength=n_bodies)[:n_bodies]
+
+    def heat_by_body(self, n_bodies: int) -> np.ndarray:
+        return np.bincount(self.cell_body, weights=self.heating.heat_by_cell(self.geometry.weight),
+                           minlength=n_bodies)[:n_bodies]
+
+    def max_plastic_strain(self) -> float:
+        return float(self.ebar.max()) if self.ebar.size else 0.0
+
+    def cell_fields(self, u: np.ndarray):
+        """(ε̄_p, von Mises of τ in GPa) cell averages of the rank's own cells at the current state."""
+        self._kernel(u, np.zeros(0), False)
+        return self.ebar.mean(axis=1), self.mises.mean(axis=1)
