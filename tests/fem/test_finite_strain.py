@@ -1,0 +1,240 @@
+"""Finite strain (fem/finite_strain.py): objectivity, the small-strain limit, a 100 m/s copper impact with
+Johnson–Cook whose energy closes, the "auto" rule, the refusals, and serial against 2 ranks."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+import fem  # noqa: F401
+from fem.finite_strain import AUTO_STRAIN, FiniteStrainForce, auto_finite_strain, point_response, predicted_contact
+from fem.flow_stress import JOHNSON_COOK, flow_law
+from fem.problem import FemProblem, ProblemError
+from fem.run import FemModel, run_problem
+from taperchain.model.materials import COPPER
+from taperchain.model.materials.ti6al4v import TI6AL4V
+
+MU, BULK = COPPER.shear_GPa, COPPER.lame_GPa + 2.0 * COPPER.shear_GPa / 3.0
+JC = flow_law(COPPER, "johnson-cook", rate=False)
+
+
+def response(F, cp=None, *, update=False, law=None):
+    """[P_rr, P_rz, P_zr, P_zz, P_θθ, ψ, q, Δε̄, σ_y] and the new C_p⁻¹ of a point at F (3 × 3, (r, z, θ))."""
+    cp = np.array([1.0, 1.0, 1.0, 0.0]) if cp is None else np.array(cp, dtype=float)
+    out = np.empty(9)
+    if law is None:
+        code, params, sy, h0 = 0, np.array([math.inf, 0.0]), math.inf, 0.0
+    else:
+        code, params, sy, h0 = law.code, law.params, law.initial_yield_GPa, math.inf
+    point_response(F[0, 0], F[0, 1], F[1, 0], F[1, 1], F[2, 2], cp, MU, BULK, update, 0.0, sy, h0, code, params, 1e-3,
+                   out)
+    return out, cp
+
+
+def rotation(degrees):
+    a = math.radians(degrees)
+    return np.array([[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])
+
+
+def piola(out):
+    return np.array([[out[0], out[1]], [out[2], out[3]]])
+
+
+DEFORMED = np.array([[1.12, 0.21, 0.0], [-0.06, 0.83, 0.0], [0.0, 0.0, 1.07]])  # 10–20 % strains and shear
+
+
+@pytest.mark.parametrize("degrees", [30.0, 90.0, 173.0])
+def test_a_rigid_rotation_of_a_deformed_state_changes_no_energy_and_rotates_the_stress(degrees):
+    Q = rotation(degrees)
+    base, _ = response(DEFORMED)
+    turned, _ = response(Q @ DEFORMED)
+    scale = abs(base[5])
+    assert abs(turned[5] - base[5]) <= 1e-12 * scale  # ψ (measured 4e-15 relative)
+    assert abs(turned[6] - base[6]) <= 1e-12 * base[6]  # von Mises of τ
+    assert np.max(np.abs(piola(turned) - Q[:2, :2] @ piola(base))) <= 1e-12 * np.max(np.abs(piola(base)))  # P → QP
+    assert turned[4] == pytest.approx(base[4], rel=1e-13)
+
+
+@pytest.mark.parametrize("degrees", [30.0, 90.0])
+def test_a_rigid_rotation_of_the_undeformed_state_makes_no_stress_where_small_strain_does(degrees):
+    Q = rotation(degrees)
+    out, _ = response(Q)
+    assert np.max(np.abs(out[:5])) < 1e-12 and abs(out[5]) < 1e-12  # GPa, J/mm³: zero to round-off
+    # the small strain of the same motion, ε = sym(Q) − I, is (cos α − 1)(I₂): a stress of GPa
+    eps = 0.5 * (Q + Q.T) - np.eye(3)
+    small = 2.0 * MU * eps + COPPER.lame_GPa * np.trace(eps) * np.eye(3)
+    assert np.max(np.abs(small)) > 10.0
+
+
+@pytest.mark.parametrize("degrees", [30.0, 90.0])
+def test_the_plastic_return_is_objective(degrees):
+    """The same plastic step in a rotated frame: the same Δε̄, ψ and q, P rotated, C_p⁻¹ unchanged."""
+    Q = rotation(degrees)
+    base, cp = response(DEFORMED, update=True, law=JC)
+    turned, cp_turned = response(Q @ DEFORMED, update=True, law=JC)
+    assert base[7] > 0.05  # it flowed
+    assert turned[7] == pytest.approx(base[7], rel=1e-11)
+    assert turned[5] == pytest.approx(base[5], rel=1e-11) and turned[6] == pytest.approx(base[6], rel=1e-11)
+    assert np.max(np.abs(piola(turned) - Q[:2, :2] @ piola(base))) <= 1e-11 * np.max(np.abs(piola(base)))
+    assert np.allclose(cp_turned, cp, rtol=0, atol=1e-12)
+    # plastic flow is isochoric: det C_p⁻¹ = 1
+    assert (cp[0] * cp[1] - cp[3] ** 2) * cp[2] == pytest.approx(1.0, abs=1e-12)
+    assert turned[6] == pytest.approx(turned[8], rel=1e-9)  # q = σ_y after the return
+
+
+def test_the_small_strain_return_carries_over_in_uniaxial_stretch():
+    """Principal stretches (no rotation): log strains in, the small-strain radial return on them."""
+    stretch = 1.004
+    F = np.diag([1.0, stretch, 1.0])
+    out, _ = response(F, update=True, law=JC)
+    e = math.log(stretch)
+    dev = np.array([-e / 3, 2 * e / 3, -e / 3])
+    q_trial = math.sqrt(1.5) * 2 * MU * np.linalg.norm(dev)
+    assert q_trial > JC.initial_yield_GPa and out[7] > 0
+    assert out[6] == pytest.approx(out[8], rel=1e-9)  # on the yield surface
+    assert out[7] == pytest.approx((q_trial - out[8]) / (3 * MU), rel=1e-9)  # q* − 3μΔε̄ = σ_y
+
+
+def model(finite: bool, plasticity="none"):
+    problem = FemProblem(radii_mm=(1.0,), material=COPPER, h_contact_mm=0.1, h_bulk_mm=0.2, duration_us=1.0,
+                         plasticity=plasticity, finite_strain=finite)
+    return FemModel(problem, MPI.COMM_WORLD)
+
+
+def test_small_deformations_give_the_small_strain_elastic_force_to_second_order():
+    small, large = model(False), model(True)
+    assert isinstance(large.internal, FiniteStrainForce) and large.plastic is None
+    x = small.layout.coords
+    shape = np.column_stack((0.3 * x[:, 0] + 0.4 * x[:, 0] * x[:, 1], -0.2 * x[:, 1] + 0.5 * x[:, 0] ** 2)).ravel()
+    n = small.layout.n_owned * 2
+    gaps = []
+    for eps in (1e-3, 1e-4, 1e-5):
+        u = eps * shape
+        f_small, f_large = np.zeros(n), np.zeros(n)
+        small.internal.force(u, f_small)
+        large.internal.force(u, f_large)
+        free = small.free[:n]  # K has the constrained rows (u_r = 0 on the axis) zeroed; the integrator ignores them
+        gaps.append(np.linalg.norm((f_large - f_small)[free]) / np.linalg.norm(f_small[free]))
+        U_small, U_large = small.internal.energy(u).sum(), large.internal.energy(u).sum()
+        assert U_large == pytest.approx(U_small, rel=20 * eps)
+    print("relative force difference at ε = 1e-3, 1e-4, 1e-5:", gaps)
+    assert gaps[0] < 1e-2 and gaps[2] < 1e-4
+    # O(ε²) in the force, O(ε) relative: ten times smaller per decade
+    assert 5.0 < gaps[0] / gaps[1] < 20.0 and 5.0 < gaps[1] / gaps[2] < 20.0
+
+
+def test_finite_strain_off_keeps_the_small_strain_path_and_no_finite_strain_state():
+    elastic, plastic = model(False), model(False, "johnson-cook")
+    from fem.elastic import ElasticForce
+    from fem.plasticity import PlasticForce
+
+    assert type(elastic.internal) is ElasticForce and type(plastic.internal) is PlasticForce
+    assert not hasattr(plastic.internal, "cp_inv")
+    assert FemProblem(radii_mm=(1.0,)).finite_strain is False
+
+
+def impact(finite: bool, v_m_s: float = 100.0, **extra):
+    problem = FemProblem(radii_mm=(1.0,), material=COPPER, tail_wall="rigid", velocity_m_s=v_m_s,
+                         plasticity="johnson-cook", h_contact_mm=0.04, h_bulk_mm=0.125, duration_us=6.0,
+                         sample_interval_us=0.05, finite_strain=finite, **extra)
+    return run_problem(problem, comm=MPI.COMM_WORLD)
+
+
+def test_a_copper_sphere_on_a_rigid_wall_at_100_m_s_with_jc_closes_its_energy_and_rebounds():
+    r = impact(True)
+    v_end = r.series["sphere_v_m_s"][-1][0]
+    print(f"100 m/s Cu, finite strain + JC: W_p {r.plastic_work_J:.5f} J of KE_in {r.KE_in_J:.5f} J, "
+          f"ε̄_max {r.max_plastic_strain:.3f}, rebound {v_end:.2f} m/s, energy error {r.energy_error:.2e}")
+    assert abs(r.energy_error) < 0.02  # measured 5.8e-4
+    assert v_end < 0.0  # it rebounded (measured −6.6 m/s) with no inverted element
+    assert 0.8 * r.KE_in_J < r.plastic_work_J < r.KE_in_J  # measured 0.938 of KE_in
+    assert r.max_plastic_strain > 0.5  # large strain at the contact (measured 1.06)
+
+
+def test_small_strain_inverts_an_element_in_the_same_impact():
+    from fem.integrator import SimulationStopped
+
+    with pytest.raises(SimulationStopped, match="inverted element"):
+        impact(False)
+
+
+def test_finite_strain_composes_with_heating():
+    r = impact(True, heating=True)
+    assert abs(r.energy_error) < 0.02
+    assert r.heat_J == pytest.approx(COPPER.taylor_quinney * r.plastic_work_J, rel=1e-12)
+    assert r.max_temperature_K > 350.0
+
+
+def test_two_ranks_give_the_serial_finite_strain_run(tmp_path):
+    from fem_helpers import run_mpi
+
+    fields = dict(radii_mm=[1.0], material="Cu", tail_wall="rigid", velocity_m_s=100.0, plasticity="johnson-cook",
+                  rate=True, h_contact_mm=0.05, h_bulk_mm=0.15, duration_us=1.5, sample_interval_us=0.05,
+                  finite_strain=True)
+    serial = run_problem(FemProblem(**(fields | {"radii_mm": (1.0,), "material": COPPER})), comm=MPI.COMM_WORLD)
+    parallel = run_mpi("run", tmp_path / "run.json", **fields)
+    assert parallel["ranks"] == 2 and parallel["steps"] == serial.steps and serial.plastic_work_J > 0
+    gap = np.max(np.abs(np.array(parallel["head_v_m_s"]) - serial.head_v_m_s))
+    print("serial vs 2 ranks: head velocity", gap, "m/s, plastic work",
+          abs(parallel["plastic_work_J"][-1] / serial.plastic_work_J - 1))
+    assert gap <= 1e-8 * 100.0
+    assert np.allclose(parallel["plastic_work_J"], serial.series["plastic_work_J"], rtol=1e-8, atol=1e-14)
+
+
+def test_the_auto_rule_switches_on_at_a_predicted_plastic_strain_of_five_percent():
+    eps10, a10 = predicted_contact(COPPER, JOHNSON_COOK, JC.params, 10.0)
+    assert eps10 == pytest.approx(0.2 * a10, rel=1e-9)
+    assert not auto_finite_strain(COPPER, "johnson-cook", 9.0)
+    assert auto_finite_strain(COPPER, "johnson-cook", 11.0)  # Cu: on from ≈ 10 m/s
+    assert not auto_finite_strain(COPPER, "none", 500.0)  # elastic: small strain
+    assert not auto_finite_strain(TI6AL4V, "johnson-cook", 10.0)  # the Fig. 4.4 chain stays small-strain
+    # the threshold is where the prediction crosses AUTO_STRAIN
+    lo, hi = 1.0, 100.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if predicted_contact(COPPER, JOHNSON_COOK, JC.params, mid)[0] < AUTO_STRAIN else (lo, mid)
+    print(f"Cu auto threshold {lo:.2f} m/s")
+    assert 9.0 < lo < 11.0
+
+
+def test_auto_in_the_scene_resolves_by_the_rule():
+    from fem.solver import problem_of
+    from taperchain.model.scene import load_scene
+
+    base = ["solver.kind=fem", "chain.grains=1", "chain.head_radius_mm=1", 'walls.tail="rigid"', 'chain.material="Cu"',
+            'effects.plasticity="johnson-cook"', 'effects.finite_strain="auto"', "mesh.h_bulk_mm=0.5"]
+    assert problem_of(load_scene(overrides=base + ["impact.velocity_m_s=5"])).finite_strain is False
+    assert problem_of(load_scene(overrides=base + ["impact.velocity_m_s=50"])).finite_strain is True
+
+
+def cli(capsys, *overrides):
+    from taperchain.cli import main
+
+    code = main(["run", *sum((["--set", o] for o in overrides), [])])
+    return code, capsys.readouterr().err
+
+
+SCENE = ["solver.kind=fem", "chain.grains=1", 'walls.tail="rigid"', 'chain.material="Cu"', "chain.head_radius_mm=1",
+         'effects.plasticity="johnson-cook"', "impact.velocity_m_s=100", "mesh.h_contact_mm=0.04", "mesh.h_bulk_mm=0.125",
+         "run.duration_us=0.2"]
+
+
+@pytest.mark.parametrize("extra", [
+    ['effects.finite_strain=true', 'effects.eos="mie-gruneisen"'],
+    ['effects.finite_strain="auto"', 'effects.eos="mie-gruneisen"'],
+    ['effects.finite_strain=true', "mesh.dim=3"],
+    ['effects.finite_strain=true', "mesh.patch_factor=2"],
+])
+def test_what_finite_strain_does_not_do_is_a_one_line_error_naming_the_key(capsys, extra):
+    code, err = cli(capsys, *SCENE, *extra)
+    key = "mesh.patch_factor" if "patch_factor" in extra[-1] else "effects.finite_strain"
+    assert code == 2 and len(err.strip().splitlines()) == 1 and key in err and "Traceback" not in err, err
+
+
+def test_the_problem_refuses_finite_strain_in_3d_and_with_the_eos():
+    with pytest.raises(ProblemError, match="finite_strain"):
+        FemProblem(radii_mm=(1.0,), dim=3, finite_strain=True)
+    with pytest.raises(ProblemError, match="finite_strain"):
+        FemProblem(radii_mm=(1.0,), material=COPPER, eos="mie-gruneisen", finite_strain=True)
