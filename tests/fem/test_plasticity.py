@@ -307,11 +307,11 @@ def test_run_json_adds_the_plastic_work_and_its_energy_account(capsys, tmp_path)
     assert code == 0 and "plastic_work_J" not in elastic and "max_plastic_strain" not in elastic
 
 
-@pytest.mark.parametrize("override, key", [("effects.finite_strain=true", "effects.finite_strain")])
-def test_the_other_effects_of_issue_13_are_still_refused_with_plasticity_on(capsys, override, key):
+@pytest.mark.parametrize("overrides, key", [(("effects.finite_strain=true", "mesh.dim=3"), "effects.finite_strain")])
+def test_what_finite_strain_does_not_do_is_refused_with_plasticity_on(capsys, overrides, key):
     from taperchain.cli import main
 
-    sets = sum((["--set", o] for o in PAIR + ['effects.plasticity="johnson-cook"', override]), [])
+    sets = sum((["--set", o] for o in PAIR + ['effects.plasticity="johnson-cook"', *overrides]), [])
     code = main(["run", *sets])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and key in err and "Traceback" not in err

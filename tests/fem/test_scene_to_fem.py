@@ -108,12 +108,13 @@ def test_a_mesh_too_coarse_for_the_contact_is_refused_with_the_number(capsys, tm
 
 
 @pytest.mark.parametrize("override, key", [
-    ("effects.finite_strain=true", "effects.finite_strain"),
+    (("effects.finite_strain=true", "mesh.dim=3"), "effects.finite_strain"),  # axisymmetric only
     ('outputs.series=["positions"]', "outputs.series"),
     ("walls.preload_kN=1", "walls.preload_kN"),
 ])
 def test_what_this_fem_does_not_have_is_refused_before_meshing(capsys, override, key):
-    code, _, err = cli(capsys, "run", *sum((["--set", o] for o in PAIR), []), "--set", override)
+    extra = override if isinstance(override, tuple) else (override,)
+    code, _, err = cli(capsys, "run", *sum((["--set", o] for o in PAIR + list(extra)), []))
     assert code == 2 and len(err.strip().splitlines()) == 1 and key in err and "Traceback" not in err
 
 
