@@ -9,6 +9,7 @@ Replaces the seed's ALEGRA hydrocode runs (chapter 4). One module per concept:
     elastic      small-strain isotropic elasticity: K assembled once, compiled K·u
     internal_force  the InternalForce protocol an integrator calls (elastic now, plastic later)
     eos          Mie–Grüneisen pressure + artificial bulk viscosity at the points (effects.eos), 1-D shock column
+    finite_strain  F = Fe·Fp, Hencky, J2 in principal log strains, total Lagrangian, axisymmetric (effects.finite_strain)
     constraints  axis, symmetry planes, wall far faces (fixed / free / absorbing dashpots)
     contact      frictionless penalty contact on the deformed pole patches (kernels: contact_kernels)
     exchange     the patch nodes every rank sees each step (MPI allgather, canonical order)
