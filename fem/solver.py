@@ -221,7 +221,7 @@ def solve(scene: Scene, *, series=(), progress=None) -> Run:
     except SimulationStopped as stop:
         where = "the mesh" if stop.sphere is None else f"sphere {stop.sphere + 1}"
         failure = InstabilityError(stop.reason + (f" ({stop.detail})" if stop.detail else ""), t_us=stop.t_us,
-                                   where=where, hint=_stop_hint(stop.reason))
+                                   where=where, hint=_stop_hint(stop.reason, problem.finite_strain))
         run = run_of(scene, stop.partial, series, field_dir, comm)
         run.details["stopped"] = {"t_us": stop.t_us, "where": where, "reason": stop.reason, "message": str(failure)}
         failure.run = run
@@ -309,7 +309,9 @@ def _scene_error(exc: ProblemError) -> SceneError:
     return SceneError(key, str(exc).split(": ", 1)[1])
 
 
-def _stop_hint(reason: str) -> str:
+def _stop_hint(reason: str, finite_strain: bool = False) -> str:
+    if finite_strain and reason in ("penetration", "NaN"):  # the step is that of the undeformed mesh
+        return "lower fem.dt_safety (the step does not follow the flattening: 0.15 at 200 m/s Cu, docs/finite_strain.md)"
     if reason == "penetration":
         return "raise fem.penalty_factor, refine mesh.h_contact_mm, or lower impact.velocity_m_s"
     if reason == "inverted element":

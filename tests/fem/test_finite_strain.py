@@ -238,3 +238,20 @@ def test_the_problem_refuses_finite_strain_in_3d_and_with_the_eos():
         FemProblem(radii_mm=(1.0,), dim=3, finite_strain=True)
     with pytest.raises(ProblemError, match="finite_strain"):
         FemProblem(radii_mm=(1.0,), material=COPPER, eos="mie-gruneisen", finite_strain=True)
+
+
+def test_a_200_m_s_run_at_the_default_step_stops_with_the_step_hint_and_runs_at_dt_safety_0_15():
+    """The step is that of the undeformed mesh (docs/finite_strain.md): 200 m/s Cu stops on the penetration
+    guard at dt_safety 0.9 with a hint to lower it, and closes its energy at 0.15."""
+    from taperchain.errors import InstabilityError
+    from taperchain.model.scene import load_scene
+    from fem.solver import solve
+
+    scene = SCENE[:-1] + ["impact.velocity_m_s=200", "run.duration_us=5", "effects.finite_strain=true"]
+    with pytest.raises(InstabilityError, match="fem.dt_safety") as stop:
+        solve(load_scene(overrides=scene))
+    assert "penetration" in str(stop.value)
+    run = solve(load_scene(overrides=scene + ["fem.dt_safety=0.15"]))
+    print(f"200 m/s at dt_safety 0.15: energy error {run.observables.energy_error:.2e}, "
+          f"W_p {run.details['plastic_work_J']:.4f} J, ε̄_max {run.details['max_plastic_strain']:.2f}")
+    assert abs(run.observables.energy_error) < 0.02 and run.details["plastic_work_J"] > 0.8 * run.observables.KE_in_J
