@@ -146,7 +146,10 @@ def resolve_finite_strain(scene: Scene, material) -> bool:
         return bool(value)
     from .finite_strain import AUTO_STRAIN, auto_finite_strain
 
-    on = auto_finite_strain(material, scene.effects.plasticity, scene.impact.velocity_m_s)
+    try:
+        on = auto_finite_strain(material, scene.effects.plasticity, scene.impact.velocity_m_s)
+    except ValueError:  # the material lacks the flow law's data: FemProblem names it
+        return False
     if on and scene.effects.eos != "linear":
         raise SceneError("effects.finite_strain", f'= auto turns finite strain on at {scene.impact.velocity_m_s:g} m/s '
                          f'(predicted plastic strain ≥ {AUTO_STRAIN:g}), which is not implemented with '
@@ -250,6 +253,8 @@ def run_of(scene: Scene, result, series, field_dir, comm) -> Run:
         details |= {"plastic_work_J": result.plastic_work_J, "max_plastic_strain": result.max_plastic_strain}
     if p.heating:  # heat is β of the plastic work, inside the account (not added to it)
         details |= {"heat_J": result.heat_J, "max_temperature_K": result.max_temperature_K}
+    if p.finite_strain:  # effects.finite_strain as resolved ("auto" included)
+        details["finite_strain"] = True
     if p.eos != "linear":  # the viscous work is inside the EOS internal energy (strain), not added to it
         details |= {"viscous_work_J": result.viscous_work_J, "max_pressure_GPa": result.max_pressure_GPa}
     recorded = series_of(result, series) if series else {}

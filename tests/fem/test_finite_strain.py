@@ -252,6 +252,21 @@ def test_a_200_m_s_run_at_the_default_step_stops_with_the_step_hint_and_runs_at_
         solve(load_scene(overrides=scene))
     assert "penetration" in str(stop.value)
     run = solve(load_scene(overrides=scene + ["fem.dt_safety=0.15"]))
+    assert run.details["finite_strain"] is True
     print(f"200 m/s at dt_safety 0.15: energy error {run.observables.energy_error:.2e}, "
           f"W_p {run.details['plastic_work_J']:.4f} J, ε̄_max {run.details['max_plastic_strain']:.2f}")
     assert abs(run.observables.energy_error) < 0.02 and run.details["plastic_work_J"] > 0.8 * run.observables.KE_in_J
+
+
+def test_an_elastic_10_m_s_impact_with_finite_strain_is_the_small_strain_one():
+    """Hencky without plasticity at Hertz strains (≈ 1e-2 at the pole): the same run to well below 1 %."""
+    fields = dict(radii_mm=(5.0,), tail_wall="rigid", h_contact_mm=0.1, h_bulk_mm=0.8, duration_us=4.0,
+                  velocity_m_s=10.0, sample_interval_us=0.1)
+    small = run_problem(FemProblem(**fields), comm=MPI.COMM_WORLD)
+    large = run_problem(FemProblem(**fields, finite_strain=True), comm=MPI.COMM_WORLD)
+    gap = np.max(np.abs(large.series["sphere_v_m_s"][:, 0] - small.series["sphere_v_m_s"][:, 0]))
+    force = np.max(np.abs(large.series["contact_force_smooth_kN"] - small.series["contact_force_smooth_kN"]))
+    peak = np.max(np.abs(small.series["contact_force_smooth_kN"]))
+    print(f"elastic 10 m/s: sphere velocity gap {gap:.3g} m/s, contact force gap {force / peak:.3g} of the peak, "
+          f"energy errors {small.energy_error:.2e} / {large.energy_error:.2e}")
+    assert gap < 0.01 * 10.0 and force < 0.01 * peak and abs(large.energy_error) < 1e-3
