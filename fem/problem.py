@@ -155,10 +155,10 @@ class FemProblem:
                 eos_params(m)
             except ValueError as exc:
                 raise ProblemError("material", str(exc)) from None
-        _check(not self.finite_strain or self.dim == 2, "finite_strain", "only for dim = 2 (axisymmetric) so far",
-               self.finite_strain)
+        _check(not self.finite_strain or self.dim == 2, "finite_strain",
+               "false in 3-D (finite strain is axisymmetric only, dim = 2)", self.finite_strain)
         _check(not self.finite_strain or self.eos == "linear", "finite_strain",
-               'not with eos = "mie-gruneisen" yet', self.finite_strain)
+               'false with eos = "mie-gruneisen" (finite strain and the EOS do not compose yet)', self.finite_strain)
         _check(self.velocity_m_s > 0, "velocity_m_s", "> 0", self.velocity_m_s)
         _check(0 < self.dt_safety <= 1, "dt_safety", "in (0, 1]", self.dt_safety)
         _check(self.penalty_factor > 0, "penalty_factor", "> 0", self.penalty_factor)
