@@ -270,3 +270,14 @@ def test_an_elastic_10_m_s_impact_with_finite_strain_is_the_small_strain_one():
     print(f"elastic 10 m/s: sphere velocity gap {gap:.3g} m/s, contact force gap {force / peak:.3g} of the peak, "
           f"energy errors {small.energy_error:.2e} / {large.energy_error:.2e}")
     assert gap < 0.01 * 10.0 and force < 0.01 * peak and abs(large.energy_error) < 1e-3
+
+
+def test_a_short_500_m_s_copper_run_stays_finite_with_positive_jacobians():
+    """0.8 µs at 500 m/s (the flattening has begun: ε̄_p ≈ 8 at the rim) at dt_safety 0.1: no NaN, no cell
+    below 0.05 of its initial det J (the run's own guard at every sample), the energy closes."""
+    r = run_problem(
+        FemProblem(radii_mm=(1.0,), material=COPPER, tail_wall="rigid", velocity_m_s=500.0, plasticity="johnson-cook",
+                   h_contact_mm=0.04, h_bulk_mm=0.125, duration_us=0.8, sample_interval_us=0.05, finite_strain=True,
+                   dt_safety=0.1), comm=MPI.COMM_WORLD)
+    assert r.t_us[-1] == pytest.approx(0.8, abs=0.051) and np.all(np.isfinite(r.series["total_J"]))
+    assert abs(r.energy_error) < 0.02 and r.max_plastic_strain > 2.0  # measured 5.4e-5, 7.85
