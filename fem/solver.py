@@ -150,6 +150,10 @@ def resolve_finite_strain(scene: Scene, material) -> bool:
         on = auto_finite_strain(material, scene.effects.plasticity, scene.impact.velocity_m_s)
     except ValueError:  # the material lacks the flow law's data: FemProblem names it
         return False
+    if on and scene.mesh.dim == 3:
+        raise SceneError("effects.finite_strain", f"= auto turns finite strain on at {scene.impact.velocity_m_s:g} m/s "
+                         f"(predicted plastic strain ≥ {AUTO_STRAIN:g}), which is axisymmetric only (mesh.dim = 2); "
+                         "set effects.finite_strain = false")
     if on and scene.effects.eos != "linear":
         raise SceneError("effects.finite_strain", f'= auto turns finite strain on at {scene.impact.velocity_m_s:g} m/s '
                          f'(predicted plastic strain ≥ {AUTO_STRAIN:g}), which is not implemented with '

@@ -225,6 +225,7 @@ SCENE = ["solver.kind=fem", "chain.grains=1", 'walls.tail="rigid"', 'chain.mater
     ['effects.finite_strain=true', 'effects.eos="mie-gruneisen"'],
     ['effects.finite_strain="auto"', 'effects.eos="mie-gruneisen"'],
     ['effects.finite_strain=true', "mesh.dim=3"],
+    ['effects.finite_strain="auto"', "mesh.dim=3"],
     ['effects.finite_strain=true', "mesh.patch_factor=2"],
 ])
 def test_what_finite_strain_does_not_do_is_a_one_line_error_naming_the_key(capsys, extra):
