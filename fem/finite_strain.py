@@ -38,7 +38,7 @@ import numba
 import numpy as np
 
 from .flow_stress import LINEAR, flow_stress, thermal_factor
-from .plasticity import plastic_increment, point_geometry, static_flow_stress
+from .plasticity import PointStateReports, plastic_increment, point_geometry, static_flow_stress
 
 #: ``effects.finite_strain = "auto"`` switches finite strain on at or above this predicted plastic strain.
 AUTO_STRAIN = 0.05
@@ -228,7 +228,7 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
     return yielded
 
 
-class FiniteStrainForce:
+class FiniteStrainForce(PointStateReports):
     """f_int of the finite-strain model (an :class:`fem.internal_force.InternalForce`), axisymmetric.
 
     elastic : the :class:`fem.elastic.ElasticForce` (only its vector and ghost exchange are used: K is not);
@@ -302,26 +302,7 @@ class FiniteStrainForce:
         self._kernel(u, np.zeros(0), False)
         cell = np.sum(self.psi * g.weight, axis=1) / 3.0
         node = np.bincount(g.cells.ravel(), weights=np.repeat(cell, 3), minlength=self.layout.n_local)
-        if not self.elastic.parallel:
-            return node[: self.n_owned]
-        from dolfinx import la
-
-        if self._node_energy is None:
-            self._node_energy = la.vector(self.layout.V.dofmap.index_map, 1)
-        v = self._node_energy
-        v.array[:] = node
-        v.scatter_reverse(la.InsertMode.add)
-        return v.array[: self.n_owned].copy()
-
-    def plastic_work_by_body(self, n_bodies: int) -> np.ndarray:
-        return np.bincount(self.cell_body, weights=self.work, minlength=n_bodies)[:n_bodies]
-
-    def heat_by_body(self, n_bodies: int) -> np.ndarray:
-        return np.bincount(self.cell_body, weights=self.heating.heat_by_cell(self.geometry.weight),
-                           minlength=n_bodies)[:n_bodies]
-
-    def max_plastic_strain(self) -> float:
-        return float(self.ebar.max()) if self.ebar.size else 0.0
+        return self._reverse_sum(node) if self.elastic.parallel else node[: self.n_owned]
 
     def cell_fields(self, u: np.ndarray):
         """(ε̄_p, von Mises of τ in GPa) cell averages of the rank's own cells at the current state."""

@@ -444,7 +444,37 @@ def point_geometry(coords: np.ndarray, cells: np.ndarray, *, axisymmetric: bool)
                          np.ascontiguousarray(weight), np.ascontiguousarray(shape))
 
 
-class PlasticForce:
+class PointStateReports:
+    """What the integrator and the result read from a quadrature-point model (J2 here, finite strain in
+    :mod:`fem.finite_strain`): per-body plastic work and heat, the largest ε̄_p, and the owned-node
+    sum over the ranks of a per-node array. Needs ``layout``, ``n_owned``, ``cell_body``, ``work``,
+    ``ebar``, ``geometry``, ``heating`` and ``_node_energy`` (None until first used)."""
+
+    def _reverse_sum(self, node: np.ndarray) -> np.ndarray:
+        """Owned values of a per-node (local) array summed over the ranks that hold each node."""
+        from dolfinx import la
+
+        if self._node_energy is None:
+            self._node_energy = la.vector(self.layout.V.dofmap.index_map, 1)
+        v = self._node_energy
+        v.array[:] = node
+        v.scatter_reverse(la.InsertMode.add)
+        return v.array[: self.n_owned].copy()
+
+    def plastic_work_by_body(self, n_bodies: int) -> np.ndarray:
+        """(n_bodies,) plastic work of this rank's cells per body, J (sum over ranks for the total)."""
+        return np.bincount(self.cell_body, weights=self.work, minlength=n_bodies)[:n_bodies]
+
+    def heat_by_body(self, n_bodies: int) -> np.ndarray:
+        """(n_bodies,) heat ρ c_p Σ (T − T_room) w of this rank's cells per body, J (heating on)."""
+        return np.bincount(self.cell_body, weights=self.heating.heat_by_cell(self.geometry.weight),
+                           minlength=n_bodies)[:n_bodies]
+
+    def max_plastic_strain(self) -> float:
+        return float(self.ebar.max()) if self.ebar.size else 0.0
+
+
+class PlasticForce(PointStateReports):
     """f_int of the J2 model (an :class:`fem.internal_force.InternalForce`), built on the elastic one.
 
     elastic : the :class:`fem.elastic.ElasticForce` (its K, vector and ghost exchange);
@@ -521,29 +551,6 @@ class PlasticForce:
                                      self.mu, self.bs, node)
         out += self._reverse_sum(node) if self.elastic.parallel else node[: self.n_owned]  # collective
         return out
-
-    def _reverse_sum(self, node: np.ndarray) -> np.ndarray:
-        """Owned values of a per-node (local) array summed over the ranks that hold each node."""
-        from dolfinx import la
-
-        if self._node_energy is None:
-            self._node_energy = la.vector(self.layout.V.dofmap.index_map, 1)
-        v = self._node_energy
-        v.array[:] = node
-        v.scatter_reverse(la.InsertMode.add)
-        return v.array[: self.n_owned].copy()
-
-    def plastic_work_by_body(self, n_bodies: int) -> np.ndarray:
-        """(n_bodies,) plastic work of this rank's cells per body, J (sum over ranks for the total)."""
-        return np.bincount(self.cell_body, weights=self.work, minlength=n_bodies)[:n_bodies]
-
-    def heat_by_body(self, n_bodies: int) -> np.ndarray:
-        """(n_bodies,) heat ρ c_p Σ (T − T_room) w of this rank's cells per body, J (heating on)."""
-        return np.bincount(self.cell_body, weights=self.heating.heat_by_cell(self.geometry.weight),
-                           minlength=n_bodies)[:n_bodies]
-
-    def max_plastic_strain(self) -> float:
-        return float(self.ebar.max()) if self.ebar.size else 0.0
 
     def cell_fields(self, u: np.ndarray):
         """(ε̄_p, von Mises GPa) cell averages of the rank's own cells at the current state."""
