@@ -24,8 +24,7 @@ def _clean(x: float) -> float:
 def _kind(key: str) -> str:
     spec_of(key)  # the scene's message for an unknown key
     section, _, name = key.partition(".")
-    # a number or a named law (contact.restitution: ω, "fem-calibrated", "table"): its ranges are numeric
-    return specs(section)[name][1].replace(" | None", "").replace("float | str", "float")
+    return specs(section)[name][1].replace(" | None", "")
 
 
 def parse_axis(text: str) -> tuple[str, list]:
