@@ -38,7 +38,7 @@ import numba
 import numpy as np
 
 from .flow_stress import LINEAR, flow_stress, thermal_factor
-from .plasticity import PointStateReports, plastic_increment, point_geometry, static_flow_stress
+from .plasticity import PointStateReports, harden_point, plastic_increment, point_geometry
 
 #: ``effects.finite_strain = "auto"`` switches finite strain on at or above this predicted plastic strain.
 AUTO_STRAIN = 0.05
@@ -203,17 +203,8 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
             if d > 0.0:
                 for k in range(4):
                     cp_inv[c, q, k] = cp[k]
-                ebar[c, q] += d
-                if heating:
-                    temperature[c, q] += thermal[0] * sy * d
-                    s_hot, h_hot = static_flow_stress(code, hot, ebar[c, q], sy, d, dt)
-                    cooler = thermal_factor(temperature[c, q], thermal)
-                    if cooler != theta:
-                        scale = cooler / theta if theta > 0.0 else 0.0
-                        s_hot, h_hot = s_hot * scale, h_hot * scale
-                    yield_stress[c, q], slope[c, q] = s_hot, h_hot
-                else:
-                    yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
+                harden_point(c, q, d, sy, theta, heating, code, params, hot, dt, ebar, temperature, thermal,
+                             yield_stress, slope)
                 work[c] += sy * d * weight[c, q]
                 plastic[c] = 1
                 yielded += 1

@@ -156,6 +156,26 @@ def return_map(s, eps_p, c, k, ebar, sy0, h0, mu, code, params, dt):
     return d, sy
 
 
+@numba.njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def harden_point(c, q, d, sy, theta, heating, code, params, hot, dt, ebar, temperature, thermal, yield_stress,
+                 slope):
+    """After a return of Δε̄ = d at flow stress sy: ε̄_p += d, and the point's cached static flow stress
+    and slope at the new ε̄_p. Heating: ΔT = β σ_y Δε̄/(ρ c_p) first, then the flow stress at the step's
+    thermal factor θ (``hot`` = the law's constants × θ) rescaled to the new T's (T only rises; θ = 0
+    stays 0). Shared by the small-strain (axisymmetric, solid) and finite-strain updates."""
+    ebar[c, q] += d
+    if heating:
+        temperature[c, q] += thermal[0] * sy * d
+        s_hot, h_hot = static_flow_stress(code, hot, ebar[c, q], sy, d, dt)
+        cooler = thermal_factor(temperature[c, q], thermal)
+        if cooler != theta:
+            scale = cooler / theta if theta > 0.0 else 0.0
+            s_hot, h_hot = s_hot * scale, h_hot * scale
+        yield_stress[c, q], slope[c, q] = s_hot, h_hot
+    else:
+        yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
+
+
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield_stress, slope, plastic, work,
                         mu, elastic_limit_sq, code, params, dt, f, temperature, thermal):
@@ -219,17 +239,8 @@ def axisymmetric_update(u, cells, grad, inv_r, weight, shape, eps_p, ebar, yield
                     p2 += flow * t2
                     p3 += flow * t3
                     eps_p[c, q, 0], eps_p[c, q, 1], eps_p[c, q, 2], eps_p[c, q, 3] = p0, p1, p2, p3
-                    ebar[c, q] += d
-                    if heating:  # ΔT = β σ_y Δε̄/(ρ c_p), then the cached flow stress at the new T
-                        temperature[c, q] += thermal[0] * sy * d
-                        s_hot, h_hot = static_flow_stress(code, hot, ebar[c, q], sy, d, dt)  # at the step's θ
-                        cooler = thermal_factor(temperature[c, q], thermal)
-                        if cooler != theta:  # θ fell (T only rises; θ = 0 stays 0)
-                            scale = cooler / theta if theta > 0.0 else 0.0
-                            s_hot, h_hot = s_hot * scale, h_hot * scale
-                        yield_stress[c, q], slope[c, q] = s_hot, h_hot
-                    else:
-                        yield_stress[c, q], slope[c, q] = static_flow_stress(code, params, ebar[c, q], sy, d, dt)
+                    harden_point(c, q, d, sy, theta, heating, code, params, hot, dt, ebar, temperature, thermal,
+                                 yield_stress, slope)
                     work[c] += sy * d * weight[c, q]
                     plastic[c] = 1
                     yielded += 1
@@ -298,17 +309,8 @@ def solid_update(u, cells, grad, volume, eps_p, ebar, yield_stress, slope, plast
                 p5 += flow * t5
                 eps_p[c, 0, 0], eps_p[c, 0, 1], eps_p[c, 0, 2] = p0, p1, p2
                 eps_p[c, 0, 3], eps_p[c, 0, 4], eps_p[c, 0, 5] = p3, p4, p5
-                ebar[c, 0] += d
-                if heating:  # ΔT = β σ_y Δε̄/(ρ c_p), then the cached flow stress at the new T
-                    temperature[c, 0] += thermal[0] * sy * d
-                    s_hot, h_hot = static_flow_stress(code, hot, ebar[c, 0], sy, d, dt)  # at the step's θ
-                    cooler = thermal_factor(temperature[c, 0], thermal)
-                    if cooler != theta:  # θ fell (T only rises; θ = 0 stays 0)
-                        scale = cooler / theta if theta > 0.0 else 0.0
-                        s_hot, h_hot = s_hot * scale, h_hot * scale
-                    yield_stress[c, 0], slope[c, 0] = s_hot, h_hot
-                else:
-                    yield_stress[c, 0], slope[c, 0] = static_flow_stress(code, params, ebar[c, 0], sy, d, dt)
+                harden_point(c, 0, d, sy, theta, heating, code, params, hot, dt, ebar, temperature, thermal,
+                             yield_stress, slope)
                 work[c] += sy * d * volume[c]
                 plastic[c] = 1
                 yielded += 1
