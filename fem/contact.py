@@ -132,7 +132,7 @@ class PenaltyContact:
     def _build_passes(self, problem):
         kinds, contact_of, eps, d_search, sign, plane_z, plane_normal = [], [], [], [], [], [], []
         slaves, areas, facet_blocks = [], [], []
-        self.spring = []  # (nodes, k·factor) per pass for the stable step
+        self._passes = []  # (slave, master or None, weight, penalty) per pass
         for c, contact in enumerate(self.contacts):
             site_left, site_right = contact.head_tag, contact.tail_tag
             if contact.kind == "rigid":
@@ -157,11 +157,8 @@ class PenaltyContact:
                 slaves.append(slave.nodes)
                 areas.append(slave.areas)
                 facet_blocks.append(master.facets if master is not None else np.zeros((0, self.exchange.bs), np.int64))
-                # the node's spring: ε A (its own share, ×2 for a deformable opponent moving against it)
-                self.spring.append((slave.nodes, (1.0 if master is None else 2.0) * contact.penalty * slave.areas))
-                if master is not None:  # and what the master nodes receive from the slaves facing them
-                    self.spring.append(master_springs(self.exchange.coords, slave.nodes,
-                                                      weight * contact.penalty * slave.areas, master.facets))
+                self._passes.append((slave, master, weight, contact.penalty))
+        self.spring = self._springs(self.exchange.coords, areas)
         bs = self.exchange.bs
         self.kinds = np.array(kinds, dtype=np.int64)
         self.contact_of = np.array(contact_of, dtype=np.int64)
@@ -215,6 +212,28 @@ class PenaltyContact:
     def add_forces(self, f: np.ndarray) -> None:
         """f (owned dofs) += contact forces of the owned patch nodes."""
         self.exchange.add_owned(self.force, f)
+
+    def _springs(self, x, areas) -> list:
+        """(nodes, k) per slave and master role for the stable step, at positions x with slave areas."""
+        springs = []
+        for (slave, master, weight, penalty), area in zip(self._passes, areas):
+            # the node's spring: ε A (its own share, ×2 for a deformable opponent moving against it)
+            springs.append((slave.nodes, (1.0 if master is None else 2.0) * penalty * area))
+            if master is not None:  # and what the master nodes receive from the slaves facing them
+                springs.append(master_springs(x, slave.nodes, weight * penalty * area, master.facets))
+        return springs
+
+    def follow_deformation(self) -> None:
+        """Slave areas (and the stable step's springs) of the surfaces as deformed at the last
+        :meth:`compute`: the penalty then stays ε per unit of *current* area, so the penetration
+        p/ε does not grow as a flattening face spreads (a copper pancake's rim spreads its
+        reference area by > 10×; with reference areas a 500 m/s pair penetrated 0.26 mm at 3.3 µs).
+        Finite-strain runs call it once per sample interval (fem/run.py)."""
+        areas = [_tributary_areas(self.x, slave.facets, slave.nodes, axisymmetric=self.axisymmetric)
+                 for slave, _, _, _ in self._passes]
+        if areas:
+            self.slave_area[:] = np.concatenate(areas)
+        self.spring = self._springs(self.x, areas)
 
     def node_springs(self) -> tuple:
         """(canonical patch nodes, spring stiffness kN/mm) of every slave role, for the stable step."""

@@ -7,6 +7,7 @@ n = (p₂ − p₁)×(p₃ − p₁)/|…| — points out of the body)::
 
     q = Σ_k N_k p_k  closest point of the nearest facet (N ≥ 0: clamped (1 − ξ, ξ) or barycentric)
     g = ∓|x_s − q|   negative when x_s lies behind that facet's plane, (x_s − p₁)·n < 0
+                     (q on an end or edge of the facet: behind the nodal normal there, (x_s − q)·m < 0)
 
 The closest point, not the foot point on the facet's plane, is what keeps g
 continuous where the nearest facet changes (a foot-point rule jumps at the
@@ -305,7 +306,7 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, f0, f1, eps, d_search, p
                 best_d, best_side, best_f = dist, side, f
                 for a in range(bs):
                     best_w[a] = w[a]
-        if best_f < 0 or best_side >= 0.0 or best_d >= d_search or best_d == 0.0:
+        if best_f < 0 or best_d >= d_search or best_d == 0.0:
             continue
         length = 0.0  # direction: the nodal normals interpolated at the closest point (continuous)
         for c in range(bs):
@@ -316,6 +317,22 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, f0, f1, eps, d_search, p
         length = np.sqrt(length)
         for c in range(bs):
             best_n[c] /= length
+        on_boundary = False
+        for a in range(bs):
+            on_boundary = on_boundary or best_w[a] == 0.0
+        if on_boundary:
+            # the closest point is an edge or corner of the facet (the node lies beyond the facet's
+            # end): the side of the facet's own plane means nothing there (at the sharp rim of a
+            # flattened pair it put nodes outside both surfaces "behind" the flank's extension:
+            # docs/finite_strain.md); the side of the nodal normal at that point decides
+            best_side = 0.0
+            for c in range(bs):
+                cp = 0.0
+                for a in range(bs):
+                    cp += best_w[a] * x[facets[best_f, a], c]
+                best_side += (xs[c] - cp) * best_n[c]
+        if best_side >= 0.0:
+            continue
         p = eps * slave_area[k] * best_d
         for c in range(bs):
             force[s, c] += p * best_n[c]

@@ -123,6 +123,7 @@ class CentralDifference:
         self.dt = float(dt_us)
         self.t_us = 0.0
         self.steps = 0
+        self._t_base, self._steps_base = 0.0, 0  # where the current step size began (set_step)
         n = len(self.v)
         self.a = np.zeros(n)
         self.f = np.zeros(n)
@@ -182,7 +183,7 @@ class CentralDifference:
                 power = self._acceleration(0.5 * dt)
                 self.absorbed_J += power * dt
                 self.steps += 1
-                self.t_us = self.steps * dt
+                self.t_us = self._t_base + (self.steps - self._steps_base) * dt
                 if has_contact:
                     bad = contact_bookkeeping(self.contact.stats, self._before, self.impulse, dt, self.t_us,
                                               self.first_on_us, self._open_since, self.first_off_us,
@@ -191,6 +192,16 @@ class CentralDifference:
                         self._stop_penetration(bad)
         finally:
             self.kernel_s += time.perf_counter() - start
+
+    def set_step(self, dt_us: float, t_us: float | None = None) -> None:
+        """Use step ``dt_us`` from now on (the state is at a whole step: v and a at t_us, so the next
+        kick uses the new step; central differences with a step that changes between steps stay second
+        order, e.g. Belytschko, Liu & Moran §6.2.2). ``t_us`` names the current time exactly (a sample
+        time the caller has landed on), default the accumulated one."""
+        self._t_base = self.t_us if t_us is None else float(t_us)
+        self._steps_base = self.steps
+        self.t_us = self._t_base
+        self.dt = float(dt_us)
 
     def _stop_penetration(self, k: int):
         stats = self.contact.stats

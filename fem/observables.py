@@ -59,7 +59,13 @@ def body_sums(mass, v, body, strain_node, n_bodies, bs):
 
 @numba.njit(cache=True)
 def worst_jacobian_ratio(coords, u, cell_nodes, n_cells):
-    """(min over cells of det J(x + u)/det J(x), the cell) for the first n_cells cells."""
+    """(min over cells of the cell's volume ratio, the cell) for the first n_cells cells.
+
+    3-D: det J(x + u)/det J(x). 2-D (axisymmetric, x = r): the r–z area ratio times the centroid's
+    radius ratio, the volume of the ring the triangle sweeps, so that material flowing outwards
+    (a flattening sphere's rim, whose r–z area shrinks as its radius grows) is not taken for a
+    collapsing cell; an inverted cell still has a ratio ≤ 0.
+    """
     bs = coords.shape[1]
     worst, where = np.inf, -1
     for c in range(n_cells):
@@ -73,6 +79,8 @@ def worst_jacobian_ratio(coords, u, cell_nodes, n_cells):
                     q[k, a] = coords[n, a] + u[2 * n + a]
             d0 = (p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) - (p[2, 0] - p[0, 0]) * (p[1, 1] - p[0, 1])
             d1 = (q[1, 0] - q[0, 0]) * (q[2, 1] - q[0, 1]) - (q[2, 0] - q[0, 0]) * (q[1, 1] - q[0, 1])
+            d1 *= max(q[0, 0] + q[1, 0] + q[2, 0], 0.0)
+            d0 *= p[0, 0] + p[1, 0] + p[2, 0]
         else:
             p = np.empty((4, 3))
             q = np.empty((4, 3))

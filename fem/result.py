@@ -33,7 +33,8 @@ class FemResult:
     (the seed's F_out: first peak of the net force dP/dt on the tail sphere towards the tail, the
     momentum rate over force_window_us, before its KE peak), KE_in_J (the head sphere's
     initial kinetic energy with the mesh's masses), first_contact_us ((closed, opened) per contact),
-    energy_error, momentum_error (free ends only), steps, dt_us, stable_dt_us,
+    energy_error, momentum_error (free ends only), steps, dt_us (the smallest step when it follows the
+    deformed cells: series dt_us and stable_step_deformed_us), stable_dt_us (the undeformed estimate),
     elements, dofs, kernel_s (time in the step loop), wall_s (whole run); plastic_work_J and
     max_plastic_strain (end of the run; None without plasticity); heat_J, max_temperature_K (None
     without heating).
@@ -212,11 +213,15 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
     if "viscous_work" in rows:  # viscous work ⊂ the EOS internal energy (inside strain_J): reported, not added
         series |= {"viscous_work_J": np.array(rows["viscous_work"]) / frac,
                    "max_pressure_GPa": np.array(rows["max_pressure"])}
+    dt_us = model.dt
+    if "dt" in rows:  # a step that follows the deformed cells (fem.timestep.deformed_step)
+        series |= {"dt_us": np.array(rows["dt"]), "stable_step_deformed_us": np.array(rows["stable_deformed"])}
+        dt_us = float(np.min(series["dt_us"])) if len(t) else dt_us
     contacts = tuple((c.left, c.right, c.kind) for c in model.contact.contacts) if model.contact is not None else ()
     it = model.integrator
     first = tuple(zip(it.first_on_us.tolist(), it.first_off_us.tolist()))
     ke_in = float(ke[0, 0]) if len(t) else p.ke_in_J
-    result = FemResult(p, series, contacts, first, KE_in_J=ke_in, steps=model.integrator.steps, dt_us=model.dt,
+    result = FemResult(p, series, contacts, first, KE_in_J=ke_in, steps=model.integrator.steps, dt_us=dt_us,
                        stable_dt_us=model.step.stable_us, elements=model.elements, dofs=model.dofs, nodes=model.nodes,
                        kernel_s=model.integrator.kernel_s, wall_s=wall_s, interrupted=interrupted)
     if len(t) == 0:

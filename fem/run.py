@@ -116,12 +116,30 @@ class FemModel:
         self.integrator = CentralDifference(u_vector=self.u_fn.x, v0=v0, mass_inv=inv, internal=self.internal,
                                             contact=self.contact, dashpots=dashpots, dt_us=self.dt, bs=bs,
                                             penetration_limit_mm=limits, open_hold_us=problem.force_window_us)
+        #: a finite-strain run's step follows its deformed cells (fem.timestep.deformed_step) unless fixed
+        self.follows_deformation = problem.finite_strain and problem.timestep_us is None
+        self.wave_speed = speed
         self.n_bodies = problem.spheres + 2
         self.n_cells_owned = imap.size_local
         self.elements = imap.size_global
         self.nodes = layout.V.dofmap.index_map.size_global
         self.dofs = self.nodes * bs
 
+
+    def deformed_estimate(self) -> float:
+        """The stable-step estimate (µs) on the cells as deformed now (collective)."""
+        from .timestep import stable_step
+
+        return stable_step(self.layout, self.problem.material, self.mass, self.contact, self.comm,
+                           wave_speed=self.wave_speed, u=self.integrator.u).stable_us
+
+    def set_step(self, dt_us: float, t_us: float) -> None:
+        """Step ``dt_us`` from ``t_us`` on, in the integrator and in the point updates' rates."""
+        self.dt = dt_us
+        self.integrator.set_step(dt_us, t_us)
+        for force in {id(f): f for f in (self.internal, self.plastic, self.eos) if f is not None}.values():
+            if hasattr(force, "dt"):
+                force.dt = float(dt_us)
 
     def plastic_fields(self) -> list:
         """DG0 Functions of ε̄_p and the von Mises stress (GPa), cell averages; [] without plasticity."""
@@ -154,6 +172,8 @@ class _Recorder:
     def __init__(self, model: FemModel):
         self.model = model
         self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "absorbed")}
+        if model.follows_deformation:
+            self.rows |= {"dt": [], "stable_deformed": []}
         if model.plastic is not None:
             self.rows |= {"plastic_work": [], "max_plastic_strain": []}
             if model.plastic.heating is not None:
@@ -188,6 +208,11 @@ class _Recorder:
         self.rows["energy"].append(c.stats[:, STAT_ENERGY].sum() if c is not None else 0.0)
         self.rows["penetration"].append(c.stats[:, STAT_PENETRATION].copy() if c is not None else np.zeros(0))
         self.rows["absorbed"].append(m.comm.allreduce(it.absorbed_J, op=MPI.SUM))
+        if m.follows_deformation:  # the next interval's contact areas and step follow the deformation
+            if c is not None:
+                c.follow_deformation()
+            self.rows["dt"].append(it.dt)
+            self.rows["stable_deformed"].append(m.deformed_estimate())
         if m.plastic is not None:
             self.rows["plastic_work"].append(m.comm.allreduce(m.plastic.plastic_work_by_body(m.n_bodies), op=MPI.SUM))
             self.rows["max_plastic_strain"].append(m.comm.allreduce(m.plastic.max_plastic_strain(), op=MPI.MAX))
@@ -227,7 +252,9 @@ def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
     try:
         recorder.sample()
         _write_fields(model, writer, 0.0)
-        while it.steps < total_steps:
+        if model.follows_deformation:
+            _run_following_the_deformation(model, recorder, writer, progress)
+        while not model.follows_deformation and it.steps < total_steps:
             n = min(every - it.steps % every, total_steps - it.steps)
             if field_every is not None:
                 n = min(n, field_every - it.steps % field_every)
@@ -252,6 +279,40 @@ def run_problem(problem: FemProblem, *, comm, progress=None) -> FemResult:
         if writer is not None:
             writer.close()
     return assemble_result(model, recorder.rows, time.perf_counter() - start, interrupted)
+
+
+def _run_following_the_deformation(model, recorder, writer, progress) -> None:
+    """The step loop of a finite-strain run: sample interval by sample interval, each run with the step
+    :func:`fem.timestep.deformed_step` sets from the cells as deformed at its start (the samples stay on
+    their grid: each interval is a whole number of equal steps). Fields are written at the first sample
+    at or after each field time."""
+    from .timestep import deformed_step
+
+    problem, it, comm = model.problem, model.integrator, model.comm
+    interval = problem.sample_interval_us
+    intervals = int(math.ceil(problem.duration_us / interval - 1e-9))
+    check_every = max(1, int(round(PEAK_CHECK_US / interval)))
+    next_field = problem.field_interval_us
+    before = None
+    for k in range(intervals):
+        t0, t1 = k * interval, min((k + 1) * interval, problem.duration_us)
+        now = recorder.rows["stable_deformed"][-1]
+        dt = deformed_step(problem, now, before, t1 - t0, model.step)
+        before = now
+        model.set_step(dt, t0)
+        it.advance(int(round((t1 - t0) / dt)))
+        it.t_us = t1
+        recorder.sample()
+        if (problem.stop_after_peaks and len(recorder.rows["t_us"]) % check_every == 0
+                and comm.bcast(peaks_known(model, recorder.rows) if comm.rank == 0 else None, root=0)):
+            _write_fields(model, writer, it.t_us)
+            return
+        if next_field is not None and it.t_us >= next_field - 1e-9 * interval:
+            _write_fields(model, writer, it.t_us)
+            while next_field <= it.t_us + 1e-9 * interval:
+                next_field += problem.field_interval_us
+        if progress is not None:
+            progress(it.t_us, problem.duration_us)
 
 
 def _write_fields(model, writer, t_us):

@@ -319,8 +319,8 @@ def _scene_error(exc: ProblemError) -> SceneError:
 
 
 def _stop_hint(reason: str, finite_strain: bool = False) -> str:
-    if finite_strain and reason in ("penetration", "NaN"):  # the step is that of the undeformed mesh
-        return "lower fem.dt_safety (the step does not follow the flattening: 0.15 at 200 m/s Cu, docs/finite_strain.md)"
+    if finite_strain and reason in ("penetration", "NaN"):
+        return "lower fem.dt_safety, raise fem.penalty_factor or refine the mesh (the step follows the deformed cells: docs/finite_strain.md)"
     if reason == "penetration":
         return "raise fem.penalty_factor, refine mesh.h_contact_mm, or lower impact.velocity_m_s"
     if reason == "inverted element":

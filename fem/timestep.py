@@ -82,12 +82,15 @@ def node_element_frequency(cell_nodes, altitudes, wave_speed, n_nodes):
     return out
 
 
-def stable_step(layout, material, mass, contact, comm, *, wave_speed: float | None = None) -> StableStep:
+def stable_step(layout, material, mass, contact, comm, *, wave_speed: float | None = None,
+                u=None) -> StableStep:
     """The estimate above for this mesh, its masses and contact springs (collective); ``wave_speed``
-    (mm/µs) instead of the material's dilatational speed (the EOS's, :func:`fem.eos.step_wave_speed`)."""
+    (mm/µs) instead of the material's dilatational speed (the EOS's, :func:`fem.eos.step_wave_speed`);
+    ``u`` (n_local·bs,) a displacement: the altitudes of the deformed cells x + u (:func:`deformed_step`)."""
     from mpi4py import MPI
 
-    altitudes = cell_altitudes(layout.coords, layout.cell_nodes)
+    coords = layout.coords if u is None else layout.coords + np.reshape(u[: layout.n_local * layout.bs], (-1, layout.bs))
+    altitudes = cell_altitudes(coords, layout.cell_nodes)
     speed = material.dilatational_speed_mm_us if wave_speed is None else wave_speed
     omega = node_element_frequency(layout.cell_nodes, altitudes, speed, layout.n_local)
     omega_sq = omega**2
@@ -106,6 +109,33 @@ def stable_step(layout, material, mass, contact, comm, *, wave_speed: float | No
         dt_combined = min(dt_combined, 2.0 / math.sqrt((patch_omega_sq + contact_sq).max()))
     reduce = lambda x: comm.allreduce(x, op=MPI.MIN)  # noqa: E731
     return StableStep(reduce(dt_combined), reduce(dt_elements), reduce(dt_contact))
+
+
+#: The step of a finite-strain run follows its deformed cells (:func:`deformed_step`): the next
+#: interval's step is dt_safety × the smaller of the estimate on the cells now and that estimate
+#: extrapolated one interval ahead at its last rate of fall (the rim cells of a flattening sphere
+#: thin by 100× in 3 µs at 500 m/s: docs/finite_strain.md).
+EXTRAPOLATE_INTERVALS = 1.0
+
+
+def deformed_step(problem, estimate_now: float, estimate_before: float | None, interval_us: float,
+                  initial: StableStep) -> float:
+    """The step for the next sample interval of a finite-strain run (µs): dt_safety × min(now,
+    extrapolated, the undeformed estimate), and then the interval divided into whole steps of at
+    most that (so samples stay on their grid).
+
+    The stability limit of a P1 mesh follows its smallest deformed altitude: measured on a copper
+    sphere at 500 m/s (R = 1 mm, 836 cells), a run with a fixed step went unstable when the step
+    had grown to 1.56 h_min/c_d of its deformed cells, at both dt_safety 0.1 and 0.02
+    (docs/finite_strain.md), so the estimate h/c_d keeps the same margin on deformed cells as on
+    the undeformed ones. (A user's fixed ``timestep_us`` is not adapted: fem/run.py.)
+    """
+    bound = estimate_now
+    if estimate_before is not None and estimate_before > estimate_now:
+        bound = min(bound, estimate_now * (estimate_now / estimate_before) ** EXTRAPOLATE_INTERVALS)
+    dt = problem.dt_safety * min(bound, initial.stable_us)
+    steps = max(1, math.ceil(interval_us / dt - 1e-9))
+    return interval_us / steps
 
 
 def choose_step(problem, estimate: StableStep) -> float:

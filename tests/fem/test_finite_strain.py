@@ -241,20 +241,16 @@ def test_the_problem_refuses_finite_strain_in_3d_and_with_the_eos():
         FemProblem(radii_mm=(1.0,), material=COPPER, eos="mie-gruneisen", finite_strain=True)
 
 
-def test_a_200_m_s_run_at_the_default_step_stops_with_the_step_hint_and_runs_at_dt_safety_0_15():
-    """The step is that of the undeformed mesh (docs/finite_strain.md): 200 m/s Cu stops on the penetration
-    guard at dt_safety 0.9 with a hint to lower it, and closes its energy at 0.15."""
-    from taperchain.errors import InstabilityError
+def test_a_200_m_s_run_at_the_default_step_runs_through_and_closes_its_energy():
+    """The step follows the deformed cells (fem.timestep.deformed_step): 200 m/s Cu, which stopped on the
+    penetration guard at the default dt_safety 0.9 while the step was the undeformed mesh's, runs through."""
     from taperchain.model.scene import load_scene
     from fem.solver import solve
 
     scene = SCENE[:-1] + ["impact.velocity_m_s=200", "run.duration_us=5", "effects.finite_strain=true"]
-    with pytest.raises(InstabilityError, match="fem.dt_safety") as stop:
-        solve(load_scene(overrides=scene))
-    assert "penetration" in str(stop.value)
-    run = solve(load_scene(overrides=scene + ["fem.dt_safety=0.15"]))
+    run = solve(load_scene(overrides=scene))
     assert run.details["finite_strain"] is True
-    print(f"200 m/s at dt_safety 0.15: energy error {run.observables.energy_error:.2e}, "
+    print(f"200 m/s at the default step: energy error {run.observables.energy_error:.2e}, "
           f"W_p {run.details['plastic_work_J']:.4f} J, ε̄_max {run.details['max_plastic_strain']:.2f}")
     assert abs(run.observables.energy_error) < 0.02 and run.details["plastic_work_J"] > 0.8 * run.observables.KE_in_J
 
@@ -273,12 +269,20 @@ def test_an_elastic_10_m_s_impact_with_finite_strain_is_the_small_strain_one():
     assert gap < 0.01 * 10.0 and force < 0.01 * peak and abs(large.energy_error) < 1e-3
 
 
-def test_a_short_500_m_s_copper_run_stays_finite_with_positive_jacobians():
-    """0.8 µs at 500 m/s (the flattening has begun: ε̄_p ≈ 8 at the rim) at dt_safety 0.1: no NaN, no cell
-    below 0.05 of its initial det J (the run's own guard at every sample), the energy closes."""
-    r = run_problem(
-        FemProblem(radii_mm=(1.0,), material=COPPER, tail_wall="rigid", velocity_m_s=500.0, plasticity="johnson-cook",
-                   h_contact_mm=0.04, h_bulk_mm=0.125, duration_us=0.8, sample_interval_us=0.05, finite_strain=True,
-                   dt_safety=0.1), comm=MPI.COMM_WORLD)
-    assert r.t_us[-1] == pytest.approx(0.8, abs=0.051) and np.all(np.isfinite(r.series["total_J"]))
-    assert abs(r.energy_error) < 0.02 and r.max_plastic_strain > 2.0  # measured 5.4e-5, 7.85
+def test_a_500_m_s_copper_sphere_flattens_at_the_default_step_with_a_step_that_follows_its_cells():
+    """3 µs at 500 m/s on a coarse mesh (the sphere has flattened by half its radius, ε̄_p > 5 at the rim):
+    no NaN, no cell below 0.05 of its initial volume (the run's own guard at every sample), the energy
+    closes, and each interval's step is dt_safety × the smaller of the undeformed and deformed estimates
+    (extrapolated) — it falls by more than 10× as the rim cells thin."""
+    problem = FemProblem(radii_mm=(1.0,), material=COPPER, tail_wall="rigid", velocity_m_s=500.0,
+                         plasticity="johnson-cook", h_contact_mm=0.08, h_bulk_mm=0.2, duration_us=3.0,
+                         sample_interval_us=0.05, finite_strain=True)
+    r = run_problem(problem, comm=MPI.COMM_WORLD)
+    dt, estimate = r.series["dt_us"], r.series["stable_step_deformed_us"]
+    print(f"500 m/s Cu: energy error {r.energy_error:.2e}, ε̄_max {r.max_plastic_strain:.2f}, steps {r.steps}, "
+          f"dt {dt[1]:.3g} → {dt[-1]:.3g} µs, sphere velocity {r.series['sphere_v_m_s'][-1][0]:.1f} m/s")
+    assert r.t_us[-1] == pytest.approx(3.0) and np.all(np.isfinite(r.series["total_J"]))
+    assert abs(r.energy_error) < 0.02 and r.max_plastic_strain > 5.0
+    assert np.all(dt[1:] <= problem.dt_safety * np.minimum(estimate[:-1], r.stable_dt_us) * (1 + 1e-12))
+    assert dt[-1] < 0.1 * dt[1] and r.series["sphere_v_m_s"][-1][0] < 0.7 * 500.0
+    assert r.dt_us == dt.min()
