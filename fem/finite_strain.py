@@ -37,6 +37,7 @@ import math
 import numba
 import numpy as np
 
+from .eos import point_update
 from .flow_stress import LINEAR, flow_stress, thermal_factor
 from .plasticity import PointStateReports, harden_point, plastic_increment, point_geometry
 
@@ -94,9 +95,13 @@ def _eig2(x, y, z):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0, code, params, dt, out):
+def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0, code, params, dt, out,
+                   eos=False, eos_tau=0.0, eos_psi=0.0):
     """One point: trial b_e from F and C_p⁻¹ = cp (rr, zz, θθ, rz; replaced when ``update``), the return
     (``update`` only; sy0 = inf: elastic), then out = [P_rr, P_rz, P_zr, P_zz, P_θθ, ψ, q, Δε̄, σ_y].
+    With ``eos`` the volumetric Kirchhoff stress is ``eos_tau`` = −J(p + q) instead of Hencky's K ln J,
+    and the volumetric energy ``eos_psi`` = e instead of ½ K (ln J)² (the Mie–Grüneisen point state,
+    :func:`eos_point`).
 
     P_iJ: row i spatial, column J reference. Reference form of the kernel below (tests use it)."""
     # b_e = F C_p⁻¹ Fᵀ, in-plane block (F2 = [[Frr, Frz], [Fzr, Fzz]])
@@ -126,7 +131,8 @@ def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0,
             d3 -= flow * s3
             shrink = 1.0 - 3.0 * mu * d / q
             s1, s2, s3 = s1 * shrink, s2 * shrink, s3 * shrink
-    t1, t2, t3 = bulk * tr + s1, bulk * tr + s2, bulk * tr + s3
+    vol = eos_tau if eos else bulk * tr
+    t1, t2, t3 = vol + s1, vol + s2, vol + s3
     # τ in-plane = t1 n1n1 + t2 n2n2, n1 = (c, s), n2 = (−s, c)
     txx = t1 * c * c + t2 * s * s
     txy = (t1 - t2) * c * s
@@ -138,7 +144,7 @@ def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0,
     out[2] = (txy * Fzz - tyy * Frz) / det
     out[3] = (-txy * Fzr + tyy * Frr) / det
     out[4] = t3 / Ftt
-    out[5] = 0.5 * bulk * tr * tr + mu * (d1 * d1 + d2 * d2 + d3 * d3)
+    out[5] = (eos_psi if eos else 0.5 * bulk * tr * tr) + mu * (d1 * d1 + d2 * d2 + d3 * d3)
     out[6] = math.sqrt(1.5 * (s1 * s1 + s2 * s2 + s3 * s3))
     out[7] = d
     out[8] = sy
@@ -161,12 +167,16 @@ def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0,
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yield_stress, slope, plastic, work,
-                        mu, bulk, code, params, dt, update, f, psi, mises, temperature, thermal):
+                        mu, bulk, code, params, dt, update, f, psi, mises, temperature, thermal,
+                        eos_state, viscous, length, eos_params):
     """Total-Lagrangian internal force (``update``: f += Σ Pᵀ∇₀N w, the return, the state) or only the
     points' ψ and q at the current state (``update`` False: nothing else changes), over the rank's cells.
     Returns the number of points that yielded. Arguments as :func:`fem.plasticity.axisymmetric_update`;
-    cp_inv (n, 3, 4); psi, mises (n, 3) receive ψ (GPa = J/mm³) and q (GPa)."""
+    cp_inv (n, 3, 4); psi, mises (n, 3) receive ψ (GPa = J/mm³) and q (GPa). With the Mie–Grüneisen
+    EOS (eos_state (n, 3, 3) = θ = J − 1, p, e per point, not empty): viscous (n,) J, length (n,) mm,
+    eos_params as :func:`fem.eos.eos_params`."""
     heating = temperature.shape[0] > 0
+    with_eos = eos_state.shape[0] > 0
     hot = params.copy()
     out = np.empty(9)
     cp = np.empty(4)
@@ -186,15 +196,25 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
             Ftt = 1.0 + (shape[q, 0] * ur0 + shape[q, 1] * ur1 + shape[q, 2] * ur2) * inv_r[c, q]
             for k in range(4):
                 cp[k] = cp_inv[c, q, k]
+            tau_vol, e_vol = 0.0, 0.0
+            if with_eos:
+                J = (Frr * Fzz - Frz * Fzr) * Ftt
+                if update:
+                    p_new, q_visc, e_new, w_visc = point_update(J - 1.0, eos_state[c, q, 0], eos_state[c, q, 1],
+                                                                eos_state[c, q, 2], dt, length[c], eos_params)
+                    eos_state[c, q, 0], eos_state[c, q, 1], eos_state[c, q, 2] = J - 1.0, p_new, e_new
+                    viscous[c] += w_visc * weight[c, q]
+                    tau_vol = -J * (p_new + q_visc)
+                e_vol = eos_state[c, q, 2]
             theta = 1.0
             if heating and update:
                 theta = thermal_factor(temperature[c, q], thermal)
                 hot[0], hot[1] = theta * params[0], theta * params[1]
                 point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, True, ebar[c, q], yield_stress[c, q],
-                               slope[c, q], code, hot, dt, out)
+                               slope[c, q], code, hot, dt, out, with_eos, tau_vol, e_vol)
             else:
                 point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar[c, q], yield_stress[c, q],
-                               slope[c, q], code, params, dt, out)
+                               slope[c, q], code, params, dt, out, with_eos, tau_vol, e_vol)
             psi[c, q] = out[5]
             mises[c, q] = out[6]
             if not update:
@@ -227,7 +247,8 @@ class FiniteStrainForce(PointStateReports):
     :class:`fem.plasticity.PlasticForce`, whose reporting interface this class has.
     """
 
-    def __init__(self, elastic, layout, n_cells: int, material, law, *, dt_us: float, heating: bool = False):
+    def __init__(self, elastic, layout, n_cells: int, material, law, *, dt_us: float, heating: bool = False,
+                 eos: bool = False):
         self.elastic = elastic
         self.layout = layout
         self.bs = layout.bs
@@ -258,6 +279,18 @@ class FiniteStrainForce(PointStateReports):
         self.cell_body = layout.body[g.cells[:, 0]] if n else np.zeros(0, np.int32)
         self.n_owned = elastic.n_owned
         self._node_energy = None
+        self.eos_state, self.viscous = np.zeros((0, nq, 3)), np.zeros(0)  # no EOS: the Hencky K ln J
+        self.length, self.eos_params = np.zeros(0), np.zeros(6)
+        if eos:  # fem/eos.py's Mie–Grüneisen pressure and bulk viscosity at each point, on θ = J − 1
+            from .eos import eos_params
+
+            self.eos_params = eos_params(material)
+            self.eos_state = np.zeros((n, nq, 3))
+            self.viscous = np.zeros(n)
+            x = layout.coords[g.cells] if n else np.zeros((0, 3, 2))
+            area = 0.5 * np.abs((x[:, 1, 0] - x[:, 0, 0]) * (x[:, 2, 1] - x[:, 0, 1])
+                                - (x[:, 2, 0] - x[:, 0, 0]) * (x[:, 1, 1] - x[:, 0, 1]))
+            self.length = np.ascontiguousarray(np.sqrt(area))  # as fem.eos.EosForce (reference cells)
         self.heating = None
         self._temperature, self._thermal = np.zeros((0, 0)), np.zeros(4)
         if heating:
@@ -273,7 +306,8 @@ class FiniteStrainForce(PointStateReports):
         return axisymmetric_finite(u, g.cells, g.grad, g.inv_r, g.weight, g.shape, self.cp_inv, self.ebar,
                                    self.yield_stress, self.slope, self.plastic, self.work, self.mu, self.bulk,
                                    self.code, self.params, self.dt, update, f, self.psi, self.mises,
-                                   self._temperature, self._thermal)
+                                   self._temperature, self._thermal, self.eos_state, self.viscous, self.length,
+                                   self.eos_params)
 
     def force(self, u: np.ndarray, out: np.ndarray) -> None:
         e = self.elastic
@@ -299,3 +333,11 @@ class FiniteStrainForce(PointStateReports):
         """(ε̄_p, von Mises of τ in GPa) cell averages of the rank's own cells at the current state."""
         self._kernel(u, np.zeros(0), False)
         return self.ebar.mean(axis=1), self.mises.mean(axis=1)
+
+    def viscous_by_body(self, n_bodies: int) -> np.ndarray:
+        """(n_bodies,) viscous work of this rank's cells per body, J (inside the stored energy e)."""
+        return np.bincount(self.cell_body, weights=self.viscous, minlength=n_bodies)[:n_bodies]
+
+    def max_pressure(self) -> float:
+        """The largest Mie–Grüneisen pressure p of this rank's points (GPa; 0 without the EOS)."""
+        return float(self.eos_state[:, :, 1].max()) if self.eos_state.size else 0.0

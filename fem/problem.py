@@ -61,8 +61,8 @@ class FemProblem:
         eos : "linear" (the volumetric stress K tr ε of the elastic model: no EOS state) | "mie-gruneisen"
             (the material's Mie–Grüneisen pressure with artificial bulk viscosity; with or without plasticity).
     Finite strain (:mod:`fem.finite_strain`)
-        finite_strain : F = Fe·Fp with Hencky elasticity, total Lagrangian (axisymmetric only; not with
-            eos = "mie-gruneisen"); False: the small-strain code path unchanged.
+        finite_strain : F = Fe·Fp with Hencky elasticity, total Lagrangian (axisymmetric only; with
+            eos = "mie-gruneisen" the EOS pressure on J = det F); False: the small-strain code path unchanged.
     Time stepping and contact
         dt_safety : time step = dt_safety × the estimated stable step (:mod:`fem.timestep`).
         timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
@@ -157,8 +157,6 @@ class FemProblem:
                 raise ProblemError("material", str(exc)) from None
         _check(not self.finite_strain or self.dim == 2, "finite_strain",
                "false in 3-D (finite strain is axisymmetric only, dim = 2)", self.finite_strain)
-        _check(not self.finite_strain or self.eos == "linear", "finite_strain",
-               'false with eos = "mie-gruneisen" (finite strain and the EOS do not compose yet)', self.finite_strain)
         _check(self.velocity_m_s > 0, "velocity_m_s", "> 0", self.velocity_m_s)
         _check(0 < self.dt_safety <= 1, "dt_safety", "in (0, 1]", self.dt_safety)
         _check(self.penalty_factor > 0, "penalty_factor", "> 0", self.penalty_factor)

@@ -85,7 +85,7 @@ class FemModel:
 
             law = flow_law(problem.material, problem.plasticity, rate=problem.rate) if problem.plasticity != "none" else None
             self.internal = FiniteStrainForce(self.internal, layout, imap.size_local, problem.material, law, dt_us=self.dt,
-                                              heating=problem.heating)
+                                              heating=problem.heating, eos=problem.eos == "mie-gruneisen")
             if law is not None:
                 self.plastic = self.internal
         elif problem.plasticity != "none":
@@ -97,7 +97,9 @@ class FemModel:
                                         axisymmetric=fm.axisymmetric, heating=problem.heating)
             self.internal = self.plastic
         self.eos = None  # the linear pressure keeps no EOS state
-        if problem.eos == "mie-gruneisen":
+        if problem.eos == "mie-gruneisen" and problem.finite_strain:  # the EOS is inside the finite-strain points
+            self.eos = self.internal
+        elif problem.eos == "mie-gruneisen":
             from .eos import EosForce
 
             self.eos = EosForce(self.internal, layout, imap.size_local, problem.material, dt_us=self.dt,

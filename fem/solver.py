@@ -140,7 +140,7 @@ def check_patches(problem: FemProblem) -> None:
 
 def resolve_finite_strain(scene: Scene, material) -> bool:
     """effects.finite_strain: true/false as given; "auto" (None) by :func:`fem.finite_strain.auto_finite_strain`
-    (on when the predicted plastic strain of the impact is ≥ 5 %), refused with the EOS when it would be on."""
+    (on when the predicted plastic strain of the impact is ≥ 5 %), refused in 3-D when it would be on."""
     value = scene.effects.finite_strain
     if value is not None:
         return bool(value)
@@ -154,10 +154,6 @@ def resolve_finite_strain(scene: Scene, material) -> bool:
         raise SceneError("effects.finite_strain", f"= auto turns finite strain on at {scene.impact.velocity_m_s:g} m/s "
                          f"(predicted plastic strain ≥ {AUTO_STRAIN:g}), which is axisymmetric only (mesh.dim = 2); "
                          "set effects.finite_strain = false")
-    if on and scene.effects.eos != "linear":
-        raise SceneError("effects.finite_strain", f'= auto turns finite strain on at {scene.impact.velocity_m_s:g} m/s '
-                         f'(predicted plastic strain ≥ {AUTO_STRAIN:g}), which is not implemented with '
-                         f'effects.eos = "{scene.effects.eos}"; set effects.finite_strain = false')
     return on
 
 

@@ -222,8 +222,6 @@ SCENE = ["solver.kind=fem", "chain.grains=1", 'walls.tail="rigid"', 'chain.mater
 
 
 @pytest.mark.parametrize("extra", [
-    ['effects.finite_strain=true', 'effects.eos="mie-gruneisen"'],
-    ['effects.finite_strain="auto"', 'effects.eos="mie-gruneisen"'],
     ['effects.finite_strain=true', "mesh.dim=3"],
     ['effects.finite_strain="auto"', "mesh.dim=3"],
     ['effects.finite_strain=true', "mesh.patch_factor=2"],
@@ -234,11 +232,9 @@ def test_what_finite_strain_does_not_do_is_a_one_line_error_naming_the_key(capsy
     assert code == 2 and len(err.strip().splitlines()) == 1 and key in err and "Traceback" not in err, err
 
 
-def test_the_problem_refuses_finite_strain_in_3d_and_with_the_eos():
+def test_the_problem_refuses_finite_strain_in_3d():
     with pytest.raises(ProblemError, match="finite_strain"):
         FemProblem(radii_mm=(1.0,), dim=3, finite_strain=True)
-    with pytest.raises(ProblemError, match="finite_strain"):
-        FemProblem(radii_mm=(1.0,), material=COPPER, eos="mie-gruneisen", finite_strain=True)
 
 
 def test_a_200_m_s_run_at_the_default_step_runs_through_and_closes_its_energy():
@@ -255,14 +251,22 @@ def test_a_200_m_s_run_at_the_default_step_runs_through_and_closes_its_energy():
     assert abs(run.observables.energy_error) < 0.02 and run.details["plastic_work_J"] > 0.8 * run.observables.KE_in_J
 
 
-def test_an_elastic_10_m_s_impact_with_finite_strain_is_the_small_strain_one():
-    """Hencky without plasticity at Hertz strains (≈ 1e-2 at the pole): the same run to well below 1 %."""
+@pytest.mark.parametrize("eos", ["linear", "mie-gruneisen"])
+def test_an_elastic_10_m_s_impact_with_finite_strain_is_the_small_strain_one(eos):
+    """Hencky without plasticity at Hertz strains (≈ 1e-2 at the pole): the same run to well below 1 %;
+    with the Mie–Grüneisen EOS (copper) the finite-strain EOS on J − 1 is the small-strain one on tr ε."""
+    material = TI6AL4V if eos == "linear" else COPPER
     fields = dict(radii_mm=(5.0,), tail_wall="rigid", h_contact_mm=0.1, h_bulk_mm=0.8, duration_us=4.0,
-                  velocity_m_s=10.0, sample_interval_us=0.1)
+                  velocity_m_s=10.0, sample_interval_us=0.1, material=material, eos=eos)
     small = run_problem(FemProblem(**fields), comm=MPI.COMM_WORLD)
     large = run_problem(FemProblem(**fields, finite_strain=True), comm=MPI.COMM_WORLD)
-    gap = np.max(np.abs(large.series["sphere_v_m_s"][:, 0] - small.series["sphere_v_m_s"][:, 0]))
-    force = np.max(np.abs(large.series["contact_force_smooth_kN"] - small.series["contact_force_smooth_kN"]))
+    t = large.t_us  # the finite-strain run's samples (its step follows the cells: the same sample grid)
+
+    def on_t(run, name):
+        return np.interp(t, run.t_us, run.series[name].reshape(len(run.t_us), -1)[:, 0])
+
+    gap = np.max(np.abs(on_t(large, "sphere_v_m_s") - on_t(small, "sphere_v_m_s")))
+    force = np.max(np.abs(on_t(large, "contact_force_smooth_kN") - on_t(small, "contact_force_smooth_kN")))
     peak = np.max(np.abs(small.series["contact_force_smooth_kN"]))
     print(f"elastic 10 m/s: sphere velocity gap {gap:.3g} m/s, contact force gap {force / peak:.3g} of the peak, "
           f"energy errors {small.energy_error:.2e} / {large.energy_error:.2e}")
@@ -286,3 +290,23 @@ def test_a_500_m_s_copper_sphere_flattens_at_the_default_step_with_a_step_that_f
     assert np.all(dt[1:] <= problem.dt_safety * np.minimum(estimate[:-1], r.stable_dt_us) * (1 + 1e-12))
     assert dt[-1] < 0.1 * dt[1] and r.series["sphere_v_m_s"][-1][0] < 0.7 * 500.0
     assert r.dt_us == dt.min()
+
+
+def test_the_eos_with_finite_strain_gives_the_hugoniot_pressure_at_first_contact_and_closes_its_energy():
+    """500 m/s copper on a rigid wall, Mie–Grüneisen on J = det F with finite strain and Johnson–Cook: while
+    the contact edge outruns the shock (t < R v/(2 U_s²) ≈ 0.01 µs, and a few cells' transit after it) the
+    pole is in uniaxial strain, so the largest pressure is the planar Hugoniot's p_H = ρ0 (c0 + s v) v
+    (20.9 GPa; acoustic ρ0 c0 v = 17.6 GPa). The account (kinetic + ψ_dev + e + plastic work + contact)
+    closes with the viscous work inside e."""
+    problem = FemProblem(radii_mm=(1.0,), material=COPPER, tail_wall="rigid", velocity_m_s=500.0,
+                         plasticity="johnson-cook", h_contact_mm=0.04, h_bulk_mm=0.1, duration_us=0.5,
+                         sample_interval_us=0.01, finite_strain=True, eos="mie-gruneisen")
+    r = run_problem(problem, comm=MPI.COMM_WORLD)
+    mg = COPPER.mie_gruneisen
+    v = problem.velocity_mm_us
+    p_h = COPPER.density_mg_mm3 * (mg.c0_mm_us + mg.s * v) * v
+    early = np.median(r.series["max_pressure_GPa"][1:4])  # t = 0.01, 0.02, 0.03 µs
+    print(f"500 m/s Cu, EOS + finite strain: p(0.01–0.03 µs) median {early:.2f} GPa vs p_H {p_h:.2f} GPa, "
+          f"energy error {r.energy_error:.2e}, viscous work {r.viscous_work_J:.3g} J, ε̄_max {r.max_plastic_strain:.2f}")
+    assert early == pytest.approx(p_h, rel=0.15)  # measured +3.8 % (h = 0.04 mm)
+    assert abs(r.energy_error) < 0.02 and r.viscous_work_J > 0.0
