@@ -68,6 +68,7 @@ class FemProblem:
         timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
         penalty_factor : penalty ε = penalty_factor · E / h_contact (kN/mm³), :mod:`fem.contact`.
         max_penetration_fraction : stop when a contact penetrates more than this × its Hertz δ_max.
+        max_wall_s : refuse, before the first step, a run whose estimated wall time (:mod:`fem.cost`) is longer, s.
     Output
         duration_us : simulated time.
         sample_interval_us : interval of the time series.
@@ -105,6 +106,7 @@ class FemProblem:
     timestep_us: float | None = None
     penalty_factor: float = 5.0
     max_penetration_fraction: float = 0.1
+    max_wall_s: float = 3600.0
     duration_us: float = 100.0
     sample_interval_us: float = 0.05
     force_window_us: float = 0.5
@@ -163,6 +165,7 @@ class FemProblem:
         _check(0 < self.dt_safety <= 1, "dt_safety", "in (0, 1]", self.dt_safety)
         _check(self.penalty_factor > 0, "penalty_factor", "> 0", self.penalty_factor)
         _check(self.max_penetration_fraction > 0, "max_penetration_fraction", "> 0", self.max_penetration_fraction)
+        _check(self.max_wall_s > 0, "max_wall_s", "> 0", self.max_wall_s)
         _check(self.duration_us > 0, "duration_us", "> 0", self.duration_us)
         _check(self.sample_interval_us > 0, "sample_interval_us", "> 0", self.sample_interval_us)
         _check(self.force_window_us >= 0, "force_window_us", "≥ 0", self.force_window_us)

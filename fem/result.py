@@ -34,7 +34,8 @@ class FemResult:
     momentum rate over force_window_us, before its KE peak), KE_in_J (the head sphere's
     initial kinetic energy with the mesh's masses), first_contact_us ((closed, opened) per contact),
     energy_error, momentum_error (free ends only), steps, dt_us, stable_dt_us,
-    elements, dofs, kernel_s (time in the step loop), wall_s (whole run); plastic_work_J and
+    elements, dofs, kernel_s (time in the step loop), wall_s (whole run), estimated_wall_s (the step loop's
+    estimate, :mod:`fem.cost`); plastic_work_J and
     max_plastic_strain (end of the run; None without plasticity); heat_J, max_temperature_K (None
     without heating).
     """
@@ -60,6 +61,7 @@ class FemResult:
     nodes: int = 0
     kernel_s: float = 0.0
     wall_s: float = 0.0
+    estimated_wall_s: float = 0.0
     max_penetration_fraction: float | None = None
     interrupted: bool = False
     plastic_work_J: float | None = None
@@ -218,7 +220,8 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
     ke_in = float(ke[0, 0]) if len(t) else p.ke_in_J
     result = FemResult(p, series, contacts, first, KE_in_J=ke_in, steps=model.integrator.steps, dt_us=model.dt,
                        stable_dt_us=model.step.stable_us, elements=model.elements, dofs=model.dofs, nodes=model.nodes,
-                       kernel_s=model.integrator.kernel_s, wall_s=wall_s, interrupted=interrupted)
+                       kernel_s=model.integrator.kernel_s, wall_s=wall_s, estimated_wall_s=model.estimated_wall_s,
+                       interrupted=interrupted)
     if len(t) == 0:
         return result
     if plastic is not None:

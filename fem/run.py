@@ -33,7 +33,8 @@ PEAK_CHECK_US = 1.0
 
 class FemModel:
     """Everything one run sets up, in order: mesh, node layout, lumped mass, K (constraints applied),
-    dashpots, contact, stable step, initial velocity (head sphere +z), integrator. Used by
+    dashpots, contact, stable step, the wall-time estimate (:mod:`fem.cost`: ProblemError on max_wall_s
+    when above it, before any step or plasticity/EOS state), initial velocity (head sphere +z), integrator. Used by
     :func:`run_problem`, the benchmarks and the tests that look inside (stable step, parallel parts)."""
 
     def __init__(self, problem: FemProblem, comm):
@@ -41,6 +42,7 @@ class FemModel:
 
         from .constraints import absorbing_dashpots, constrained_dofs, fixed_far_dofs
         from .contact import PenaltyContact, hertz_overlaps_mm
+        from .cost import check_wall_time
         from .elastic import ElasticForce, assemble_stiffness
         from .layout import node_layout
         from .mass import lumped_mass
@@ -78,6 +80,7 @@ class FemModel:
         self.step = stable_step(layout, problem.material, self.mass, self.contact, comm, wave_speed=speed)
         self.dt = choose_step(problem, self.step)
         imap = fm.mesh.topology.index_map(fm.dim)
+        self.estimated_wall_s = check_wall_time(problem, cells=imap.size_global, dt_us=self.dt, ranks=comm.size)
         self.plastic = None  # the elastic path keeps no point state
         if problem.finite_strain:  # fem/finite_strain.py: the whole internal force (K is not used)
             from .finite_strain import FiniteStrainForce

@@ -67,6 +67,7 @@ IMPLEMENTED_EFFECTS = {"plasticity": ("none", "linear", "johnson-cook"), "rate":
 SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "degree": "fem.degree",
              "penalty_factor": "fem.penalty_factor", "max_penetration_fraction": "fem.max_penetration",
              "force_window_us": "fem.force_window_us", "wall_far": "fem.wall_far", "duration_us": "run.duration_us",
+             "max_wall_s": "run.max_wall_s",
              "sample_interval_us": "outputs.interval_us", "field_interval_us": "outputs.field_interval_us",
              "h_contact_mm": "mesh.h_contact_mm", "h_bulk_mm": "mesh.h_bulk_mm", "symmetry": "mesh.symmetry",
              "wall_size_mm": "mesh.wall_size_mm", "velocity_m_s": "impact.velocity_m_s",
@@ -183,7 +184,7 @@ def problem_of(scene: Scene, *, field_dir: str | None = None) -> FemProblem:
             patch_factor=m.patch_factor, wall_size_mm=m.wall_size_mm, wall_far=f.wall_far,
             max_elements=m.max_elements, dt_safety=f.dt_safety, timestep_us=scene.run.timestep_us,
             penalty_factor=f.penalty_factor, max_penetration_fraction=f.max_penetration,
-            duration_us=duration, sample_interval_us=interval, force_window_us=f.force_window_us,
+            max_wall_s=scene.run.max_wall_s, duration_us=duration, sample_interval_us=interval, force_window_us=f.force_window_us,
             stop_after_peaks=auto_duration, field_interval_us=field_interval,
             plasticity=scene.effects.plasticity, rate=scene.effects.rate, heating=scene.effects.heating, eos=scene.effects.eos,
             finite_strain=resolve_finite_strain(scene, material),
@@ -252,6 +253,7 @@ def run_of(scene: Scene, result, series, field_dir, comm) -> Run:
                **internal_energy_final(result),
                "first_contact_us": {_contact_name(left, right, p.spheres): [_finite(on), _finite(off)]
                                     for (left, right, _), (on, off) in zip(result.contacts, result.first_contact_us)},
+               "estimated_wall_s": result.estimated_wall_s,  # fem/cost.py, the step loop's (run.max_wall_s)
                "ns_per_element_step": 1e9 * result.kernel_s / max(result.steps * max(result.elements, 1), 1) * comm.size}
     if p.plasticity != "none":  # the energy account (energy_error) then includes the plastic work
         details |= {"plastic_work_J": result.plastic_work_J, "max_plastic_strain": result.max_plastic_strain}

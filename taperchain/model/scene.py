@@ -205,6 +205,10 @@ class RunKeys:
     max_steps: int = key(1_000_000_000, "refuse a run whose estimated step count is larger (the estimate, its "
                          "reason and a cheaper choice are in the message); a run never takes more",
                          low=1, solvers=DISCRETE)
+    max_wall_s: float = key(3600.0, "refuse, before the first step, a run whose estimated wall time is longer "
+                            "(cells × steps × the measured cost per cell-step of the scene's effects, ÷ ranks; "
+                            "±2×, fem/cost.py; the estimate is in the message); default 3600 s = 1 h",
+                            low=0.0, low_open=True, solvers=FEM)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,98 @@
+"""The wall time a FEM run will take, estimated before its first step (``run.max_wall_s``).
+
+    estimate = steps × (cells × ns per cell-step + the per-step floor) ÷ the ranks' speed-up
+
+``steps`` is ⌈duration / dt⌉ (with ``run.duration_us = "auto"`` the cap the run may stop
+short of), ``cells`` the mesh's, dt the chosen step (:func:`fem.timestep.choose_step`). The
+cost per cell-step is the measured one of the run's code path (:data:`NS_PER_CELL_STEP`:
+elastic, J2, finite strain, EOS; 3-D tetrahedra their own), plus the Johnson–Cook rate term's
+and heating's, plus a per-step floor spread over the cells. It is meant to refuse clearly hopeless runs, not to predict: **±2×** (the
+machine's load, how much of the mesh yields, the sampling interval). A run is never stopped
+for taking longer than its estimate.
+
+Measured 2026-12-15 on the 2 shared vCPUs of the development machine (a KVM guest), serial,
+with :func:`fem.bench.cell_step_costs` (``python -m fem.bench --cost``): each case run after a
+warm-up (compiled) for a duration d and for 3d, the difference in whole wall time (step loop,
+samples, peak checks) over the difference in steps × cells, so meshing and set-up are out.
+ns per cell-step (``fem.bench`` problems where named; 2-D axisymmetric unless 3-D):
+
+====================================================  =====  ==============
+case                                                  cells  ns/cell-step
+====================================================  =====  ==============
+elastic, Fig. 4.4 chain, h_contact 0.1 (FIG44_TIMING)  5909  17 (kernel 13)
+elastic, the same at h_contact 0.05                    8531  14
+elastic, one sphere on a rigid wall                     256  85 (floor ≈ 18 µs/step)
+elastic, 3-D quarter pair (QUARTER, coarser)          18281  19
+Johnson–Cook, sphere 30 m/s, 61 % yield (PLASTIC)      2659  227
+Johnson–Cook, N = 5 chain 30 m/s (PLASTIC_CHAIN)       6531  61
+Johnson–Cook, 3-D quarter pair 30 m/s                 24212  76
+Johnson–Cook + rate, sphere 30 m/s                     2659  1071
+Johnson–Cook + heating, sphere 30 m/s                  2659  273
+finite strain, elastic, Cu sphere 100 m/s               526  506
+finite strain + Johnson–Cook, Cu sphere 100 m/s         526  929
+Mie–Grüneisen EOS, Cu sphere 50 m/s                     311  245
+EOS + Johnson–Cook, Cu sphere 50 m/s                    311  610
+====================================================  =====  ==============
+
+The constants below are these, the per-step floor taken out of the small meshes' figures, and
+for plasticity the middle of the yielded fractions (61 vs 227 ns: the cost follows how much of
+the mesh yields, so the estimate is ±2× there too).
+"""
+from __future__ import annotations
+
+import math
+
+from .problem import FemProblem, ProblemError
+
+#: ns per cell-step of the step loop (samples included), serial, 2-D axisymmetric triangles unless
+#: "_3d" (tetrahedra): the elastic code path, J2 plasticity (small strain), finite strain without and
+#: with J2, the Mie–Grüneisen EOS without and with J2; measured 2026-12-15 (the table above).
+NS_PER_CELL_STEP = {"elastic": 15.0, "elastic_3d": 20.0, "plastic": 120.0, "plastic_3d": 80.0,
+                    "finite_strain": 470.0, "finite_strain_plastic": 890.0, "eos": 180.0, "eos_plastic": 550.0}
+#: Extra ns per cell-step of the Johnson–Cook strain-rate term and of adiabatic heating.
+NS_RATE = 800.0
+NS_HEATING = 50.0
+#: Per-step cost that does not scale with the cells (the compiled step's call, contact gathers,
+#: samples), µs: what dominates meshes of a few hundred cells (measured 17–18 µs, the table above).
+FLOOR_US_PER_STEP = 20.0
+#: Parallel efficiency assumed for ranks > 1 (2 ranks: 0.8–1.4× in 2-D, 1.4–1.6× in 3-D, docs/fem.md).
+PARALLEL_EFFICIENCY = 0.7
+
+
+def ns_per_cell_step(problem: FemProblem) -> float:
+    """The measured cost per cell-step of ``problem``'s effects (without the per-step floor)."""
+    plastic = problem.plasticity != "none"
+    if problem.finite_strain:
+        ns = NS_PER_CELL_STEP["finite_strain_plastic" if plastic else "finite_strain"]
+    elif problem.eos != "linear":
+        ns = NS_PER_CELL_STEP["eos_plastic" if plastic else "eos"]
+    elif problem.dim == 3:
+        ns = NS_PER_CELL_STEP["plastic_3d" if plastic else "elastic_3d"]
+    else:
+        ns = NS_PER_CELL_STEP["plastic" if plastic else "elastic"]
+    return ns + NS_RATE * problem.rate + NS_HEATING * problem.heating
+
+
+def steps_of(problem: FemProblem, dt_us: float) -> int:
+    """The run's step count at step ``dt_us`` (as :func:`fem.run.run_problem` counts them)."""
+    return int(math.ceil(problem.duration_us / dt_us - 1e-9))
+
+
+def estimate_wall_s(problem: FemProblem, *, cells: int, steps: int, ranks: int = 1) -> tuple[float, float, float]:
+    """(seconds, ns per cell-step including the floor, the ranks' speed-up) of the step loop."""
+    ns = ns_per_cell_step(problem) + 1000.0 * FLOOR_US_PER_STEP / max(cells, 1)
+    speedup = 1.0 if ranks <= 1 else PARALLEL_EFFICIENCY * ranks
+    return cells * steps * ns * 1e-9 / speedup, ns, speedup
+
+
+def check_wall_time(problem: FemProblem, *, cells: int, dt_us: float, ranks: int = 1) -> float:
+    """The estimate (s); ProblemError on ``max_wall_s`` when it is above ``problem.max_wall_s``."""
+    steps = steps_of(problem, dt_us)
+    seconds, ns, speedup = estimate_wall_s(problem, cells=cells, steps=steps, ranks=ranks)
+    if seconds > problem.max_wall_s:
+        cap = " (the auto duration's cap)" if problem.stop_after_peaks else ""
+        shared = f" ÷ {speedup:.3g} ({ranks} ranks)" if ranks > 1 else ""
+        raise ProblemError("max_wall_s", f"the run would take about {seconds:.2g} s ({cells:,} cells × {steps:,} "
+                           f"steps{cap} × {ns:.3g} ns per cell-step{shared}, ±2×) > {problem.max_wall_s:g} s; "
+                           "shorten run.duration_us, coarsen mesh.h_contact_mm or raise run.max_wall_s")
+    return seconds
