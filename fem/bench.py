@@ -2,6 +2,7 @@
 
     python -m fem.bench            # prints the dict of :func:`run_bench` as JSON
     python -m fem.bench --plastic  # only :func:`plastic_ratio`
+    python -m fem.bench --cost     # :func:`cell_step_costs`, the constants of fem/cost.py (run.max_wall_s)
 
 * :func:`kernel_ratios`: per element-step, on one mesh, the baselines
   ``dolfinx.fem.assemble_vector`` of the internal-force form a(u_h, v) every step
@@ -184,6 +185,50 @@ def chain_wall_time(problem: FemProblem = FIG44_TIMING, *, comm=None) -> dict:
             "ns_per_element_step": 1e9 * result.kernel_s / (result.steps * result.elements)}
 
 
+def marginal_cost(problem: FemProblem, duration_us: float, *, comm=None) -> dict:
+    """Whole-run wall time per cell-step at the margin: ``problem`` run (serial, after a warm-up run of
+    duration/4 that compiles) for ``duration_us`` and 3 × that; the difference in wall time over the
+    difference in steps × cells, which leaves meshing and set-up out (the constants of :mod:`fem.cost`)."""
+    from mpi4py import MPI
+
+    from .run import run_problem
+
+    comm = comm or MPI.COMM_SELF
+    run_problem(problem.replace(duration_us=duration_us / 4.0), comm=comm)
+    a, b = (run_problem(problem.replace(duration_us=d), comm=comm) for d in (duration_us, 3.0 * duration_us))
+    steps = b.steps - a.steps
+    return {"cells": b.elements, "steps": [a.steps, b.steps], "wall_s": [a.wall_s, b.wall_s],
+            "ns_per_cell_step": 1e9 * (b.wall_s - a.wall_s) / (steps * b.elements),
+            "kernel_ns_per_cell_step": 1e9 * (b.kernel_s - a.kernel_s) / (steps * b.elements),
+            "us_per_step": 1e6 * (b.wall_s - a.wall_s) / steps}
+
+
+def _cost_cases() -> dict:
+    """name → (problem, duration_us) of the :mod:`fem.cost` measurement."""
+    from taperchain.model.materials import MATERIALS
+
+    cu = MATERIALS["Cu"]
+    tiny = FemProblem(radii_mm=(2.0,), tail_wall="rigid", h_contact_mm=0.1, h_bulk_mm=0.5, sample_interval_us=0.05)
+    cu_wall = FemProblem(radii_mm=(1.0,), material=cu, tail_wall="rigid", velocity_m_s=100.0, h_contact_mm=0.04,
+                         h_bulk_mm=0.125, sample_interval_us=0.05, finite_strain=True)
+    cu_eos = FemProblem(radii_mm=(2.0,), material=cu, tail_wall="rigid", h_contact_mm=0.1, h_bulk_mm=0.5,
+                        velocity_m_s=50.0, eos="mie-gruneisen")
+    quarter = QUARTER.replace(h_contact_mm=0.1, h_bulk_mm=0.6)
+    return {"elastic_chain": (FIG44_TIMING, 10.0), "elastic_chain_h0.05": (FIG44_TIMING.replace(h_contact_mm=0.05), 10.0),
+            "elastic_sphere_small": (tiny, 4.0), "elastic_3d_quarter": (quarter, 1.0),
+            "jc_sphere": (PLASTIC, 3.0), "jc_chain": (PLASTIC_CHAIN, 10.0),
+            "jc_3d_quarter": (quarter.replace(velocity_m_s=30.0, plasticity="johnson-cook"), 1.0),
+            "jc_rate_sphere": (PLASTIC.replace(rate=True), 3.0), "jc_heating_sphere": (PLASTIC.replace(heating=True), 3.0),
+            "finite_strain_cu": (cu_wall, 2.0), "finite_strain_jc_cu": (cu_wall.replace(plasticity="johnson-cook"), 2.0),
+            "eos_cu": (cu_eos, 2.0), "eos_jc_cu": (cu_eos.replace(plasticity="johnson-cook"), 2.0)}
+
+
+def cell_step_costs(names=None) -> dict:
+    """:func:`marginal_cost` of each case of :mod:`fem.cost`'s table (``names``: some of them)."""
+    cases = _cost_cases()
+    return {name: marginal_cost(*cases[name]) for name in (names or cases)}
+
+
 def _worker(problem_fields: dict, out: str) -> None:
     """Run a problem on MPI.COMM_WORLD and write its step-loop time (rank 0)."""
     from mpi4py import MPI
@@ -265,6 +310,8 @@ def format_report(result: dict) -> str:
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--worker":
         _worker(json.loads(sys.argv[2]), sys.argv[3])
+    elif len(sys.argv) > 1 and sys.argv[1] == "--cost":
+        print(json.dumps(cell_step_costs(sys.argv[2:] or None), indent=1, default=float))
     elif len(sys.argv) > 1 and sys.argv[1] == "--plastic":
         print(json.dumps({"plastic": plastic_ratio(), "plastic_chain": plastic_ratio(PLASTIC_CHAIN)}, indent=1,
                          default=float))
