@@ -18,6 +18,7 @@ def test_ti6al4v_is_the_seed_material():
     (dict(head_wall="steel"), "head_wall"), (dict(dim=4), "dim"), (dict(symmetry="quarter"), "symmetry"),
     (dict(degree=2), "degree"), (dict(dt_safety=1.5), "dt_safety"), (dict(h_contact_mm=-1.0), "h_contact_mm"),
     (dict(wall_far="sponge"), "wall_far"), (dict(field_interval_us=1.0), "field_dir"), (dict(radii_mm=()), "radii_mm"),
+    (dict(max_wall_s=0.0), "max_wall_s"),
 ])
 def test_bad_values_fail_with_the_field_name(change, field):
     with pytest.raises(ValueError, match=f"FemProblem.{field}"):
@@ -39,3 +40,26 @@ def test_derived_values():
     assert problem.radii_mm == (5.0, 4.0) and problem.centres_mm == (5.0, 14.0) and problem.length_mm == 18.0
     assert problem.ke_in_J == pytest.approx(0.5 * problem.masses_mg[0] * 0.01**2)
     assert problem.replace(dim=3, symmetry="quarter").model_fraction == 0.25
+
+
+def test_the_wall_time_estimate_grows_with_the_work_and_refuses_only_above_the_limit():
+    from fem.cost import check_wall_time, estimate_wall_s
+    from fem.problem import ProblemError
+
+    p = FemProblem(radii_mm=(5.0,), duration_us=10.0)
+    one = check_wall_time(p, cells=10_000, dt_us=0.01)
+    # twice the simulated time is twice the steps; twice the cells nearly twice (the per-step floor)
+    assert check_wall_time(p.replace(duration_us=20.0), cells=10_000, dt_us=0.01) == pytest.approx(2 * one)
+    assert 1.5 * one < check_wall_time(p, cells=20_000, dt_us=0.01) < 2 * one
+    # the plastic return, the rate term and a second rank change the cost the way the code paths do
+    plastic = p.replace(plasticity="johnson-cook")
+    assert check_wall_time(plastic, cells=10_000, dt_us=0.01) > 3 * one
+    assert check_wall_time(plastic.replace(rate=True), cells=10_000, dt_us=0.01) > check_wall_time(
+        plastic, cells=10_000, dt_us=0.01)
+    assert check_wall_time(p, cells=10_000, dt_us=0.01, ranks=2) < one
+    seconds, _, _ = estimate_wall_s(p, cells=10_000, steps=1000)
+    assert seconds == pytest.approx(one)
+    assert check_wall_time(p.replace(max_wall_s=one * 1.01), cells=10_000, dt_us=0.01) == one
+    with pytest.raises(ProblemError, match="FemProblem.max_wall_s: the run would take about") as info:
+        check_wall_time(p.replace(max_wall_s=one / 2), cells=10_000, dt_us=0.01)
+    assert info.value.field == "max_wall_s" and "10,000 cells × 1,000 steps" in str(info.value)

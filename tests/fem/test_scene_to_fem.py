@@ -125,6 +125,27 @@ def test_a_time_step_above_the_stable_one_is_refused_and_nothing_is_written(caps
     assert len(err.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
 
 
+def test_a_run_estimated_longer_than_max_wall_s_is_refused_with_the_estimate_and_nothing_is_written(capsys, tmp_path):
+    import re
+
+    code, _, err = cli(capsys, "run", *sum((["--set", o] for o in PAIR), []), "--set", "run.max_wall_s=0.001",
+                       "--out", str(tmp_path / "o"))
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+    found = re.search(r"run\.max_wall_s: the run would take about (\S+) s \(([\d,]+) cells × ([\d,]+) steps "
+                      r"\(the auto duration's cap\) × (\S+) ns per cell-step, ±2×\) > 0\.001 s", err)
+    assert found, err
+    seconds, cells, steps, ns = (float(g.replace(",", "")) for g in found.groups())
+    assert seconds == pytest.approx(cells * steps * ns * 1e-9, rel=0.06)  # as printed (2–3 digits)
+    # the same scene under a limit just above its estimate runs, and reports that estimate
+    code, out, err = cli(capsys, "run", *sum((["--set", o] for o in PAIR), []), "--set",
+                         f"run.max_wall_s={1.1 * seconds:.6g}", "--json")
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["elements"] == cells and summary["estimated_wall_s"] == pytest.approx(seconds, rel=0.06)
+    assert summary["steps"] <= steps  # the auto duration stops at the first peaks, before its cap
+
+
 def test_a_run_that_goes_wrong_stops_with_time_and_sphere_and_keeps_its_output(capsys, tmp_path):
     out = tmp_path / "o"
     code, _, err = cli(capsys, "run", *sum((["--set", o] for o in PAIR), []), "--set", "fem.penalty_factor=0.02",
