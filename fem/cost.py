@@ -2,8 +2,8 @@
 
     estimate = steps × (cells × ns per cell-step + the per-step floor) ÷ the ranks' speed-up
 
-``steps`` is ⌈duration / dt⌉ (with ``run.duration_us = "auto"`` the cap the run may stop
-short of), ``cells`` the mesh's, dt the chosen step (:func:`fem.timestep.choose_step`). The
+``steps`` is ⌈duration / dt⌉ (with ``run.duration_us = "auto"``, :data:`AUTO_STOP_FRACTION`
+of the cap's steps: such a run stops at its first peaks), ``cells`` the mesh's, dt the chosen step (:func:`fem.timestep.choose_step`). The
 cost per cell-step is the measured one of the run's code path (:data:`NS_PER_CELL_STEP`:
 elastic, J2, finite strain, EOS; 3-D tetrahedra their own), plus the Johnson–Cook rate term's
 and heating's, plus a per-step floor spread over the cells. It is meant to refuse clearly hopeless runs, not to predict: **±2×** (the
@@ -34,9 +34,14 @@ Mie–Grüneisen EOS, Cu sphere 50 m/s                     311  245
 EOS + Johnson–Cook, Cu sphere 50 m/s                    311  610
 ====================================================  =====  ==============
 
-The constants below are these, the per-step floor taken out of the small meshes' figures, and
-for plasticity the middle of the yielded fractions (61 vs 227 ns: the cost follows how much of
-the mesh yields, so the estimate is ±2× there too).
+Measured the same way, the Fig. 4.4 chain (FIG44_TIMING) with Johnson–Cook at 10 m/s: 55 ns, with
+the rate term 92; PLASTIC_CHAIN with the rate term 184.
+
+The constants below are these, the per-step floor taken out of the small meshes' figures. The
+cost of the plastic return follows how much of the mesh yields: the constants are the chains'
+(a few % to 25 % of the cells plastic); a mesh that mostly yields (the single spheres above)
+costs up to 4× (J2) and 6× (rate term) more, so there the estimate errs low, the safe side for a
+refusal. Elastic runs are within ±30 % (docs/fem.md), the rest ±2× for chains.
 """
 from __future__ import annotations
 
@@ -47,11 +52,16 @@ from .problem import FemProblem, ProblemError
 #: ns per cell-step of the step loop (samples included), serial, 2-D axisymmetric triangles unless
 #: "_3d" (tetrahedra): the elastic code path, J2 plasticity (small strain), finite strain without and
 #: with J2, the Mie–Grüneisen EOS without and with J2; measured 2026-12-15 (the table above).
-NS_PER_CELL_STEP = {"elastic": 15.0, "elastic_3d": 20.0, "plastic": 120.0, "plastic_3d": 80.0,
-                    "finite_strain": 470.0, "finite_strain_plastic": 890.0, "eos": 180.0, "eos_plastic": 550.0}
-#: Extra ns per cell-step of the Johnson–Cook strain-rate term and of adiabatic heating.
-NS_RATE = 800.0
-NS_HEATING = 50.0
+NS_PER_CELL_STEP = {"elastic": 15.0, "elastic_3d": 20.0, "plastic": 60.0, "plastic_3d": 80.0,
+                    "finite_strain": 470.0, "finite_strain_plastic": 700.0, "eos": 180.0, "eos_plastic": 400.0}
+#: Extra ns per cell-step of the Johnson–Cook strain-rate term and of adiabatic heating (chains; a mesh
+#: that mostly yields costs several times more, the table above).
+NS_RATE = 60.0
+NS_HEATING = 40.0
+#: An auto-duration run stops once its first peaks are known, well before its cap (4 × the sum of the
+#: Hertz contact times): the estimate counts this fraction of the cap's steps (measured: two equal
+#: spheres 0.26, 3,582 of 14,03x steps; the Fig. 4.4 Johnson–Cook chain 0.15, 9,218 of ≈ 60,200).
+AUTO_STOP_FRACTION = 0.25
 #: Per-step cost that does not scale with the cells (the compiled step's call, contact gathers,
 #: samples), µs: what dominates meshes of a few hundred cells (measured 17–18 µs, the table above).
 FLOOR_US_PER_STEP = 20.0
@@ -74,8 +84,10 @@ def ns_per_cell_step(problem: FemProblem) -> float:
 
 
 def steps_of(problem: FemProblem, dt_us: float) -> int:
-    """The run's step count at step ``dt_us`` (as :func:`fem.run.run_problem` counts them)."""
-    return int(math.ceil(problem.duration_us / dt_us - 1e-9))
+    """The run's step count at step ``dt_us`` (as :func:`fem.run.run_problem` counts them); with
+    ``stop_after_peaks`` (auto duration) :data:`AUTO_STOP_FRACTION` of the cap's."""
+    steps = int(math.ceil(problem.duration_us / dt_us - 1e-9))
+    return max(1, int(math.ceil(AUTO_STOP_FRACTION * steps))) if problem.stop_after_peaks else steps
 
 
 def estimate_wall_s(problem: FemProblem, *, cells: int, steps: int, ranks: int = 1) -> tuple[float, float, float]:
@@ -90,7 +102,7 @@ def check_wall_time(problem: FemProblem, *, cells: int, dt_us: float, ranks: int
     steps = steps_of(problem, dt_us)
     seconds, ns, speedup = estimate_wall_s(problem, cells=cells, steps=steps, ranks=ranks)
     if seconds > problem.max_wall_s:
-        cap = " (the auto duration's cap)" if problem.stop_after_peaks else ""
+        cap = f" (auto duration: {AUTO_STOP_FRACTION:g} of its cap)" if problem.stop_after_peaks else ""
         shared = f" ÷ {speedup:.3g} ({ranks} ranks)" if ranks > 1 else ""
         raise ProblemError("max_wall_s", f"the run would take about {seconds:.2g} s ({cells:,} cells × {steps:,} "
                            f"steps{cap} × {ns:.3g} ns per cell-step{shared}, ±2×) > {problem.max_wall_s:g} s; "

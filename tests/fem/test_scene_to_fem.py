@@ -133,7 +133,7 @@ def test_a_run_estimated_longer_than_max_wall_s_is_refused_with_the_estimate_and
     assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not (tmp_path / "o").exists()
     found = re.search(r"run\.max_wall_s: the run would take about (\S+) s \(([\d,]+) cells × ([\d,]+) steps "
-                      r"\(the auto duration's cap\) × (\S+) ns per cell-step, ±2×\) > 0\.001 s", err)
+                      r"\(auto duration: 0\.25 of its cap\) × (\S+) ns per cell-step, ±2×\) > 0\.001 s", err)
     assert found, err
     seconds, cells, steps, ns = (float(g.replace(",", "")) for g in found.groups())
     assert seconds == pytest.approx(cells * steps * ns * 1e-9, rel=0.06)  # as printed (2–3 digits)
@@ -143,7 +143,8 @@ def test_a_run_estimated_longer_than_max_wall_s_is_refused_with_the_estimate_and
     assert code == 0, err
     summary = json.loads(out)
     assert summary["elements"] == cells and summary["estimated_wall_s"] == pytest.approx(seconds, rel=0.06)
-    assert summary["steps"] <= steps  # the auto duration stops at the first peaks, before its cap
+    # the auto duration stops at the first peaks, about the quarter of its cap the estimate counts
+    assert 0.5 * steps < summary["steps"] < 2 * steps
 
 
 def test_a_run_that_goes_wrong_stops_with_time_and_sphere_and_keeps_its_output(capsys, tmp_path):
