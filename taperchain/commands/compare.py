@@ -78,7 +78,7 @@ REPORT_SERIES = {"discrete": ("head_velocity", "positions", "velocities", "conta
 #: Keys that set how one solver computes, not what is simulated: given only to the solver that uses them.
 NUMERICAL_SECTIONS = ("mesh", "fem")
 NUMERICAL_KEYS = ("run.contact_time_fraction", "run.integrator", "run.stepping", "run.pass_through",
-                  "run.max_steps", "run.timestep_us", "contact.unloading_switch", "outputs.interval_us",
+                  "run.max_steps", "run.max_wall_s", "run.timestep_us", "contact.unloading_switch", "outputs.interval_us",
                   "outputs.field_interval_us", "outputs.series")
 DEFAULT_OUT = "results/compare"
 

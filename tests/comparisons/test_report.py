@@ -160,6 +160,9 @@ def test_comparison_scenes_load():
         discrete = scene_for(base, "discrete")
         assert not any(k.startswith(("mesh.", "fem.")) for k in discrete.explicit), path
         assert scene_for(base, "fem").solver.kind == "fem"
+    # the FEM's wall-time limit goes to the FEM alone (the discrete solver would refuse it by name)
+    base = load_scene(overrides=["run.max_wall_s=10"])
+    assert "run.max_wall_s" not in scene_for(base, "discrete").explicit and scene_for(base, "fem").run.max_wall_s == 10
 
 
 def chromium() -> str:
