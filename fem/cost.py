@@ -17,22 +17,24 @@ samples, peak checks) over the difference in steps × cells, so meshing and set-
 ns per cell-step (``fem.bench`` problems where named; 2-D axisymmetric unless 3-D):
 
 ====================================================  =====  ==============
-case                                                  cells  ns/cell-step
+case (name in ``fem.bench.cell_step_costs``)          cells  ns/cell-step
 ====================================================  =====  ==============
-elastic, Fig. 4.4 chain, h_contact 0.1 (FIG44_TIMING)  5909  17 (kernel 13)
+elastic, Fig. 4.4 chain, h 0.1 mm (elastic_chain)     5909  17–21 (kernel 13–15)
 elastic, the same at h_contact 0.05                    8531  14
-elastic, one sphere on a rigid wall                     256  85 (floor ≈ 18 µs/step)
-elastic, 3-D quarter pair (QUARTER, coarser)          18281  19
-Johnson–Cook, sphere 30 m/s, 61 % yield (PLASTIC)      2659  227
-Johnson–Cook, N = 5 chain 30 m/s (PLASTIC_CHAIN)       6531  61
-Johnson–Cook, 3-D quarter pair 30 m/s                 24212  76
-Johnson–Cook + rate, sphere 30 m/s                     2659  1071
-Johnson–Cook + heating, sphere 30 m/s                  2659  273
-finite strain, elastic, Cu sphere 100 m/s               526  506
-finite strain + Johnson–Cook, Cu sphere 100 m/s         526  929
-Mie–Grüneisen EOS, Cu sphere 50 m/s                     311  245
-EOS + Johnson–Cook, Cu sphere 50 m/s                    311  610
+elastic, one sphere on a rigid wall                     256  82–85 (floor ≈ 18–21 µs/step)
+elastic, 3-D quarter pair (coarser QUARTER)           18281  19
+Johnson–Cook, sphere 30 m/s, 61 % yield (jc_sphere)    2659  223–227
+Johnson–Cook, N = 5 chain 30 m/s (jc_chain)            6531  58–61
+Johnson–Cook, 3-D quarter pair 30 m/s                 24212  73–76
+Johnson–Cook + rate, sphere 30 m/s                     2659  942–1071
+Johnson–Cook + heating, sphere 30 m/s                  2659  273–297
+finite strain, elastic, Cu sphere 100 m/s               526  218–329
+finite strain + Johnson–Cook, Cu sphere 100 m/s         526  728–1385
+Mie–Grüneisen EOS, Cu sphere 50 m/s                     311  245–256
+EOS + Johnson–Cook, Cu sphere 50 m/s                    311  610–658
 ====================================================  =====  ==============
+
+Ranges are repeats (2–3 runs, the machine's load changing between them).
 
 Measured the same way, the Fig. 4.4 chain (FIG44_TIMING) with Johnson–Cook at 10 m/s: 55 ns, with
 the rate term 92; PLASTIC_CHAIN with the rate term 184.
@@ -41,7 +43,7 @@ The constants below are these, the per-step floor taken out of the small meshes'
 cost of the plastic return follows how much of the mesh yields: the constants are the chains'
 (a few % to 25 % of the cells plastic); a mesh that mostly yields (the single spheres above)
 costs up to 4× (J2) and 6× (rate term) more, so there the estimate errs low, the safe side for a
-refusal. Elastic runs are within ±30 % (docs/fem.md), the rest ±2× for chains.
+refusal. Elastic runs came within 1.5× (docs/fem.md), the rest ±2× for chains.
 """
 from __future__ import annotations
 
@@ -53,7 +55,7 @@ from .problem import FemProblem, ProblemError
 #: "_3d" (tetrahedra): the elastic code path, J2 plasticity (small strain), finite strain without and
 #: with J2, the Mie–Grüneisen EOS without and with J2; measured 2026-12-15 (the table above).
 NS_PER_CELL_STEP = {"elastic": 15.0, "elastic_3d": 20.0, "plastic": 60.0, "plastic_3d": 80.0,
-                    "finite_strain": 470.0, "finite_strain_plastic": 700.0, "eos": 180.0, "eos_plastic": 400.0}
+                    "finite_strain": 250.0, "finite_strain_plastic": 700.0, "eos": 180.0, "eos_plastic": 400.0}
 #: Extra ns per cell-step of the Johnson–Cook strain-rate term and of adiabatic heating (chains; a mesh
 #: that mostly yields costs several times more, the table above).
 NS_RATE = 60.0
