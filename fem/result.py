@@ -217,7 +217,9 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
                    "max_pressure_GPa": np.array(rows["max_pressure"])}
     dt_us = model.dt
     if "dt" in rows:  # a step that follows the deformed cells (fem.timestep.deformed_step)
-        series |= {"dt_us": np.array(rows["dt"]), "stable_step_deformed_us": np.array(rows["stable_deformed"])}
+        series |= {"dt_us": np.array(rows["dt"]), "stable_step_deformed_us": np.array(rows["stable_deformed"]),
+                   "stable_step_deformed_elements_us": np.array(rows["stable_deformed_elements"]),
+                   "stable_step_deformed_contact_us": np.array(rows["stable_deformed_contact"])}
         dt_us = float(np.min(series["dt_us"])) if len(t) else dt_us
     contacts = tuple((c.left, c.right, c.kind) for c in model.contact.contacts) if model.contact is not None else ()
     it = model.integrator

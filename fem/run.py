@@ -131,12 +131,12 @@ class FemModel:
         self.dofs = self.nodes * bs
 
 
-    def deformed_estimate(self) -> float:
-        """The stable-step estimate (µs) on the cells as deformed now (collective)."""
+    def deformed_estimate(self):
+        """The :class:`fem.timestep.StableStep` estimate on the cells as deformed now (collective)."""
         from .timestep import stable_step
 
         return stable_step(self.layout, self.problem.material, self.mass, self.contact, self.comm,
-                           wave_speed=self.wave_speed, u=self.integrator.u).stable_us
+                           wave_speed=self.wave_speed, u=self.integrator.u)
 
     def set_step(self, dt_us: float, t_us: float) -> None:
         """Step ``dt_us`` from ``t_us`` on, in the integrator and in the point updates' rates."""
@@ -178,7 +178,7 @@ class _Recorder:
         self.model = model
         self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "absorbed")}
         if model.follows_deformation:
-            self.rows |= {"dt": [], "stable_deformed": []}
+            self.rows |= {"dt": [], "stable_deformed": [], "stable_deformed_elements": [], "stable_deformed_contact": []}
         if model.plastic is not None:
             self.rows |= {"plastic_work": [], "max_plastic_strain": []}
             if model.plastic.heating is not None:
@@ -217,7 +217,10 @@ class _Recorder:
             if c is not None:
                 c.follow_deformation()
             self.rows["dt"].append(it.dt)
-            self.rows["stable_deformed"].append(m.deformed_estimate())
+            estimate = m.deformed_estimate()
+            self.rows["stable_deformed"].append(estimate.stable_us)
+            self.rows["stable_deformed_elements"].append(float(estimate.elements_us))
+            self.rows["stable_deformed_contact"].append(float(estimate.contact_us))
         if m.plastic is not None:
             self.rows["plastic_work"].append(m.comm.allreduce(m.plastic.plastic_work_by_body(m.n_bodies), op=MPI.SUM))
             self.rows["max_plastic_strain"].append(m.comm.allreduce(m.plastic.max_plastic_strain(), op=MPI.MAX))

@@ -241,8 +241,10 @@ def run_of(scene: Scene, result, series, field_dir, comm) -> Run:
                               F_tail_net_kN=result.F_tail_net_kN, t_F_tail_net_us=result.t_F_tail_net_us,
                               energy_error=result.energy_error,
                               energy_final_J=float(result.series["total_J"][-1]) if len(result.t_us) else None)
+    following = "dt_us" in result.series  # the step followed the deformed cells (finite strain)
     cost = Cost(steps=result.steps, dt_us=result.dt_us, kernel_s=result.kernel_s, wall_s=result.wall_s,
-                elements=result.elements, dofs=result.dofs)
+                elements=result.elements, dofs=result.dofs,
+                t_end_us=float(result.t_us[-1]) if following and len(result.t_us) else None)
     details = {"grains": p.spheres, "nodes": result.nodes, "stable_dt_us": result.stable_dt_us,
                "ranks": comm.size, "mesh_dim": p.dim, "symmetry": p.symmetry,
                "momentum_error": result.momentum_error, "max_penetration_fraction": result.max_penetration_fraction,
@@ -257,6 +259,12 @@ def run_of(scene: Scene, result, series, field_dir, comm) -> Run:
         details |= {"heat_J": result.heat_J, "max_temperature_K": result.max_temperature_K}
     if p.finite_strain:  # effects.finite_strain as resolved ("auto" included)
         details["finite_strain"] = True
+    if following and len(result.t_us):  # what limited the step at its smallest (fem.timestep.deformed_step)
+        k = int(np.argmin(result.series["stable_step_deformed_us"]))
+        parts = {"cells": result.series["stable_step_deformed_elements_us"][k],
+                 "contact springs": result.series["stable_step_deformed_contact_us"][k]}
+        details |= {"dt_first_us": float(result.series["dt_us"][1]) if len(result.t_us) > 1 else result.dt_us,
+                    "step_limited_by": min(parts, key=parts.get)}
     if p.eos != "linear":  # the viscous work is inside the EOS internal energy (strain), not added to it
         details |= {"viscous_work_J": result.viscous_work_J, "max_pressure_GPa": result.max_pressure_GPa}
     recorded = series_of(result, series) if series else {}

@@ -104,7 +104,8 @@ def force_columns(grains: int) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Cost:
-    """What a run cost: steps of dt_us, kernel time (the time-stepping loop only) and wall time.
+    """What a run cost: steps of dt_us (the smallest, where the step changed), kernel time (the
+    time-stepping loop only) and wall time.
 
     ``elements`` and ``dofs`` where the solver has a mesh; ``grain_steps`` where it counts grains.
     """
@@ -116,9 +117,11 @@ class Cost:
     elements: int | None = None
     dofs: int | None = None
     grain_steps: int | None = None
+    t_end_us: float | None = None  # the simulated time where the step changed during the run (else steps × dt)
 
     def to_dict(self) -> dict:
-        out = {"steps": self.steps, "dt_us": self.dt_us, "t_end_us": self.steps * self.dt_us,
+        t_end = self.steps * self.dt_us if self.t_end_us is None else self.t_end_us
+        out = {"steps": self.steps, "dt_us": self.dt_us, "t_end_us": t_end,
                "kernel_s": self.kernel_s, "wall_s": self.wall_s}
         for name in ("elements", "dofs", "grain_steps"):
             if getattr(self, name) is not None:
