@@ -331,6 +331,10 @@ class EosForce:
             out += node[: self.n_owned]
         return out
 
+    def viscous_work_local(self) -> float:
+        """The viscous work of this rank's cells, J."""
+        return float(self.viscous.sum())
+
     def viscous_by_body(self, n_bodies: int) -> np.ndarray:
         """(n_bodies,) viscous work of this rank's cells per body, J (inside the stored energy)."""
         return np.bincount(self.cell_body, weights=self.viscous, minlength=n_bodies)[:n_bodies]

@@ -168,15 +168,18 @@ def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0,
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yield_stress, slope, plastic, work,
                         mu, bulk, code, params, dt, update, f, psi, mises, temperature, thermal,
-                        eos_state, viscous, length, eos_params):
+                        eos_state, viscous, length, eos_params, cell_stress):
     """Total-Lagrangian internal force (``update``: f += Σ Pᵀ∇₀N w, the return, the state) or only the
     points' ψ and q at the current state (``update`` False: nothing else changes), over the rank's cells.
     Returns the number of points that yielded. Arguments as :func:`fem.plasticity.axisymmetric_update`;
     cp_inv (n, 3, 4); psi, mises (n, 3) receive ψ (GPa = J/mm³) and q (GPa). With the Mie–Grüneisen
     EOS (eos_state (n, 3, 3) = θ = J − 1, p, e per point, not empty): viscous (n,) J, length (n,) mm,
-    eos_params as :func:`fem.eos.eos_params`."""
+    eos_params as :func:`fem.eos.eos_params`. With the average nodal pressure (cell_stress (n,) not
+    empty, :mod:`fem.nodal_pressure`) each point's volumetric Kirchhoff stress is J_q·cell_stress[c]
+    and its ψ only the deviatoric part (the volumetric energy is the nodes')."""
     heating = temperature.shape[0] > 0
     with_eos = eos_state.shape[0] > 0
+    nodal = cell_stress.shape[0] > 0
     hot = params.copy()
     out = np.empty(9)
     cp = np.empty(4)
@@ -197,7 +200,9 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
             for k in range(4):
                 cp[k] = cp_inv[c, q, k]
             tau_vol, e_vol = 0.0, 0.0
-            if with_eos:
+            if nodal:
+                tau_vol = (Frr * Fzz - Frz * Fzr) * Ftt * cell_stress[c]
+            elif with_eos:
                 J = (Frr * Fzz - Frz * Fzr) * Ftt
                 if update:
                     p_new, q_visc, e_new, w_visc = point_update(J - 1.0, eos_state[c, q, 0], eos_state[c, q, 1],
@@ -211,10 +216,10 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
                 theta = thermal_factor(temperature[c, q], thermal)
                 hot[0], hot[1] = theta * params[0], theta * params[1]
                 point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, True, ebar[c, q], yield_stress[c, q],
-                               slope[c, q], code, hot, dt, out, with_eos, tau_vol, e_vol)
+                               slope[c, q], code, hot, dt, out, with_eos or nodal, tau_vol, e_vol)
             else:
                 point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar[c, q], yield_stress[c, q],
-                               slope[c, q], code, params, dt, out, with_eos, tau_vol, e_vol)
+                               slope[c, q], code, params, dt, out, with_eos or nodal, tau_vol, e_vol)
             psi[c, q] = out[5]
             mises[c, q] = out[6]
             if not update:
@@ -248,7 +253,7 @@ class FiniteStrainForce(PointStateReports):
     """
 
     def __init__(self, elastic, layout, n_cells: int, material, law, *, dt_us: float, heating: bool = False,
-                 eos: bool = False):
+                 eos: bool = False, volumetric: str = "nodal"):
         self.elastic = elastic
         self.layout = layout
         self.bs = layout.bs
@@ -281,7 +286,18 @@ class FiniteStrainForce(PointStateReports):
         self._node_energy = None
         self.eos_state, self.viscous = np.zeros((0, nq, 3)), np.zeros(0)  # no EOS: the Hencky K ln J
         self.length, self.eos_params = np.zeros(0), np.zeros(6)
-        if eos:  # fem/eos.py's Mie–Grüneisen pressure and bulk viscosity at each point, on θ = J − 1
+        self._cell_stress = np.zeros(0)  # the cells' volumetric stress: each point's own
+        self.nodal = None
+        if volumetric == "nodal":  # fem/nodal_pressure.py: the volume change (and the EOS) at the nodes
+            from .eos import eos_params
+            from .nodal_pressure import NodalPressure
+
+            self.nodal = NodalPressure(g, layout, material, parallel=elastic.parallel, dt_us=dt_us,
+                                       eos_params=eos_params(material) if eos else None)
+            self._cell_stress = self.nodal.cell_stress
+        elif volumetric != "cell":
+            raise ValueError(f"volumetric must be 'nodal' or 'cell' (got {volumetric!r})")
+        elif eos:  # fem/eos.py's Mie–Grüneisen pressure and bulk viscosity at each point, on θ = J − 1
             from .eos import eos_params
 
             self.eos_params = eos_params(material)
@@ -307,10 +323,13 @@ class FiniteStrainForce(PointStateReports):
                                    self.yield_stress, self.slope, self.plastic, self.work, self.mu, self.bulk,
                                    self.code, self.params, self.dt, update, f, self.psi, self.mises,
                                    self._temperature, self._thermal, self.eos_state, self.viscous, self.length,
-                                   self.eos_params)
+                                   self.eos_params, self._cell_stress)
 
     def force(self, u: np.ndarray, out: np.ndarray) -> None:
         e = self.elastic
+        if self.nodal is not None:  # p̄ of the cells first (collective in parallel)
+            self.nodal.dt = self.dt
+            self.nodal.update(u)
         if not e.parallel:
             out[:] = 0.0
             self.yielded_points = self._kernel(u, out, True)
@@ -327,17 +346,22 @@ class FiniteStrainForce(PointStateReports):
         self._kernel(u, np.zeros(0), False)
         cell = np.sum(self.psi * g.weight, axis=1) / 3.0
         node = np.bincount(g.cells.ravel(), weights=np.repeat(cell, 3), minlength=self.layout.n_local)
-        return self._reverse_sum(node) if self.elastic.parallel else node[: self.n_owned]
+        out = self._reverse_sum(node) if self.elastic.parallel else node[: self.n_owned]
+        if self.nodal is not None:  # the volumetric energy lives at the (complete) nodes
+            out = out + self.nodal.node_energy()[: self.n_owned]
+        return out
 
     def cell_fields(self, u: np.ndarray):
         """(ε̄_p, von Mises of τ in GPa) cell averages of the rank's own cells at the current state."""
         self._kernel(u, np.zeros(0), False)
         return self.ebar.mean(axis=1), self.mises.mean(axis=1)
 
-    def viscous_by_body(self, n_bodies: int) -> np.ndarray:
-        """(n_bodies,) viscous work of this rank's cells per body, J (inside the stored energy e)."""
-        return np.bincount(self.cell_body, weights=self.viscous, minlength=n_bodies)[:n_bodies]
+    def viscous_work_local(self) -> float:
+        """The viscous work of this rank's cells (or owned nodes), J (inside the stored energy e)."""
+        return self.nodal.viscous_owned() if self.nodal is not None else float(self.viscous.sum())
 
     def max_pressure(self) -> float:
-        """The largest Mie–Grüneisen pressure p of this rank's points (GPa; 0 without the EOS)."""
+        """The largest Mie–Grüneisen pressure p of this rank's points or nodes (GPa; 0 without the EOS)."""
+        if self.nodal is not None:
+            return self.nodal.max_pressure_owned()
         return float(self.eos_state[:, :, 1].max()) if self.eos_state.size else 0.0

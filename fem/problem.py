@@ -63,6 +63,8 @@ class FemProblem:
     Finite strain (:mod:`fem.finite_strain`)
         finite_strain : F = Fe·Fp with Hencky elasticity, total Lagrangian (axisymmetric only; with
             eos = "mie-gruneisen" the EOS pressure on J = det F); False: the small-strain code path unchanged.
+        volumetric : finite strain only: "nodal" (average nodal pressure, :mod:`fem.nodal_pressure`) or
+            "cell" (each point's own volume ratio: P1 locks at large plastic strain).
     Time stepping and contact
         dt_safety : time step = dt_safety × the estimated stable step (:mod:`fem.timestep`).
         timestep_us : a fixed step instead (refused if above the stable one), None: automatic.
@@ -102,6 +104,7 @@ class FemProblem:
     heating: bool = False
     eos: str = "linear"
     finite_strain: bool = False
+    volumetric: str = "nodal"
     dt_safety: float = 0.9
     timestep_us: float | None = None
     penalty_factor: float = 5.0
@@ -129,6 +132,7 @@ class FemProblem:
         _check(self.symmetry in SYMMETRIES, "symmetry", f"one of {SYMMETRIES}", self.symmetry)
         _check(self.dim == 3 or self.symmetry == "full", "symmetry", "only for dim = 3 (2-D is axisymmetric)", self.symmetry)
         _check(self.degree == 1, "degree", "1 (P2 needs a lumping with positive vertex masses: not implemented)", self.degree)
+        _check(self.volumetric in ("nodal", "cell"), "volumetric", "one of ('nodal', 'cell')", self.volumetric)
         _check(self.wall_far in WALL_FAR_KINDS, "wall_far", f"one of {WALL_FAR_KINDS}", self.wall_far)
         _check(self.plasticity in PLASTICITY_KINDS, "plasticity", f"one of {PLASTICITY_KINDS}", self.plasticity)
         _check(not self.rate or self.plasticity == "johnson-cook", "rate", 'only with plasticity = "johnson-cook"',

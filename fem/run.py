@@ -88,7 +88,8 @@ class FemModel:
 
             law = flow_law(problem.material, problem.plasticity, rate=problem.rate) if problem.plasticity != "none" else None
             self.internal = FiniteStrainForce(self.internal, layout, imap.size_local, problem.material, law, dt_us=self.dt,
-                                              heating=problem.heating, eos=problem.eos == "mie-gruneisen")
+                                              heating=problem.heating, eos=problem.eos == "mie-gruneisen",
+                                              volumetric=problem.volumetric)
             if law is not None:
                 self.plastic = self.internal
         elif problem.plasticity != "none":
@@ -228,7 +229,7 @@ class _Recorder:
                 self.rows["heat"].append(m.comm.allreduce(m.plastic.heat_by_body(m.n_bodies), op=MPI.SUM))
                 self.rows["max_temperature"].append(m.comm.allreduce(m.plastic.heating.max_temperature(), op=MPI.MAX))
         if m.eos is not None:  # the viscous work is inside the stored (EOS) energy: reported, not added
-            self.rows["viscous_work"].append(m.comm.allreduce(float(m.eos.viscous.sum()), op=MPI.SUM))
+            self.rows["viscous_work"].append(m.comm.allreduce(m.eos.viscous_work_local(), op=MPI.SUM))
             self.rows["max_pressure"].append(m.comm.allreduce(m.eos.max_pressure(), op=MPI.MAX))
 
 

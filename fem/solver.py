@@ -66,7 +66,8 @@ IMPLEMENTED_EFFECTS = {"plasticity": ("none", "linear", "johnson-cook"), "rate":
 #: FemProblem field → the scene key that sets it (for errors the FEM core raises).
 SCENE_KEY = {"timestep_us": "run.timestep_us", "dt_safety": "fem.dt_safety", "degree": "fem.degree",
              "penalty_factor": "fem.penalty_factor", "max_penetration_fraction": "fem.max_penetration",
-             "force_window_us": "fem.force_window_us", "wall_far": "fem.wall_far", "duration_us": "run.duration_us",
+             "force_window_us": "fem.force_window_us", "wall_far": "fem.wall_far", "volumetric": "fem.volumetric",
+             "duration_us": "run.duration_us",
              "max_wall_s": "run.max_wall_s",
              "sample_interval_us": "outputs.interval_us", "field_interval_us": "outputs.field_interval_us",
              "h_contact_mm": "mesh.h_contact_mm", "h_bulk_mm": "mesh.h_bulk_mm", "symmetry": "mesh.symmetry",
@@ -90,6 +91,9 @@ def check(scene: Scene) -> None:
                                            + ", ".join(SERIES_OF[NAME]))
     problem = problem_of(scene)
     check_contact_resolution(problem)
+    if problem.volumetric != "nodal" and not problem.finite_strain:
+        raise SceneError("fem.volumetric", f'= "{problem.volumetric}" is read by finite-strain runs only '
+                         "(effects.finite_strain = true); small strain keeps each cell's own volumetric stress")
     if problem.finite_strain:
         check_patches(problem)
 
@@ -177,7 +181,7 @@ def problem_of(scene: Scene, *, field_dir: str | None = None) -> FemProblem:
             radii_mm=tuple(float(r) for r in chain.radii_mm), material=material, head_wall=scene.walls.head,
             tail_wall=scene.walls.tail, velocity_m_s=v, dim=m.dim, symmetry=m.symmetry if m.dim == 3 else "full",
             degree=f.degree, h_contact_mm=m.h_contact_mm, h_bulk_mm=m.h_bulk_mm, grading=m.grading,
-            patch_factor=m.patch_factor, wall_size_mm=m.wall_size_mm, wall_far=f.wall_far,
+            patch_factor=m.patch_factor, wall_size_mm=m.wall_size_mm, wall_far=f.wall_far, volumetric=f.volumetric,
             max_elements=m.max_elements, dt_safety=f.dt_safety, timestep_us=scene.run.timestep_us,
             penalty_factor=f.penalty_factor, max_penetration_fraction=f.max_penetration,
             max_wall_s=scene.run.max_wall_s, duration_us=duration, sample_interval_us=interval, force_window_us=f.force_window_us,

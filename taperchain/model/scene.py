@@ -265,6 +265,10 @@ class FemKeys:
                                  solvers=FEM)
     wall_far: str = key("fixed", "far faces of elastic wall blocks: fixed, absorbing (dashpots) or free",
                         choices=("fixed", "absorbing", "free"), solvers=FEM)
+    volumetric: str = key("nodal", "finite strain only: the volumetric stress from nodal volume ratios "
+                          "(average nodal pressure, no volumetric locking of P1 at large plastic strain, "
+                          "fem/nodal_pressure.py) or each point's own (locks)", choices=("nodal", "cell"),
+                          solvers=FEM)
 
 
 #: The sections in file order.
