@@ -4,8 +4,9 @@
 
 One impact per speed and formulation (:class:`fem.problem.FemProblem`, serial): OFHC copper
 (Johnson–Cook, no rate term, no heating, the linear pressure), R = 1 mm, axisymmetric P1 with
-h_contact = 0.04 mm and h_bulk = 0.125 mm (``--quick``: 0.08 / 0.2), ``DURATION_US`` of simulated
-time, the default step (a finite-strain run's step follows its deformed cells, fem.timestep). The
+h_contact = 0.04 mm and h_bulk = 0.125 mm (``--quick``: 0.08 / 0.2), ``DURATION_US`` (14 µs) of simulated
+time, the default step (a finite-strain run's step follows its deformed cells, fem.timestep) and the
+default average nodal pressure (fem.nodal_pressure). The
 coefficient of restitution is e = −v/V from the sphere's centre-of-mass velocity at the end, once
 the contact has opened (blank if it has not), the plastic work is W_p/KE_in at the end.
 A small-strain run that stops (an inverted cell, NaN, penetration) is reported with its time and
@@ -28,8 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = ROOT / "docs" / "figures" / "finite_strain"
 SPEEDS_M_S = (10.0, 30.0, 100.0, 200.0, 500.0)
 RADIUS_MM = 1.0
-#: simulated time, µs: the 500 m/s sphere has rebounded by 10 µs (contact opened ≈ 9 µs)
-DURATION_US = 10.0
+#: simulated time, µs: the 500 m/s sphere's contact opens at ≈ 9 µs (and a contact counts as open after 0.5 µs)
+DURATION_US = 14.0
 MESH = {"full": (0.04, 0.125), "quick": (0.08, 0.2)}
 
 

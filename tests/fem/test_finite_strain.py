@@ -168,19 +168,22 @@ def test_finite_strain_composes_with_heating():
     assert r.max_temperature_K > 350.0
 
 
-def test_two_ranks_give_the_serial_finite_strain_run(tmp_path):
+@pytest.mark.parametrize("extra", [{}, {"eos": "mie-gruneisen", "heating": True, "velocity_m_s": 300.0}])
+def test_two_ranks_give_the_serial_finite_strain_run(tmp_path, extra):
+    """The nodal volumes (and the nodal EOS) summed over the ranks, the step that follows the cells (the
+    same on every rank): 2 ranks do the serial run's arithmetic."""
     from fem_helpers import run_mpi
 
     fields = dict(radii_mm=[1.0], material="Cu", tail_wall="rigid", velocity_m_s=100.0, plasticity="johnson-cook",
                   rate=True, h_contact_mm=0.05, h_bulk_mm=0.15, duration_us=1.5, sample_interval_us=0.05,
-                  finite_strain=True)
+                  finite_strain=True) | extra
     serial = run_problem(FemProblem(**(fields | {"radii_mm": (1.0,), "material": COPPER})), comm=MPI.COMM_WORLD)
     parallel = run_mpi("run", tmp_path / "run.json", **fields)
     assert parallel["ranks"] == 2 and parallel["steps"] == serial.steps and serial.plastic_work_J > 0
     gap = np.max(np.abs(np.array(parallel["head_v_m_s"]) - serial.head_v_m_s))
     print("serial vs 2 ranks: head velocity", gap, "m/s, plastic work",
           abs(parallel["plastic_work_J"][-1] / serial.plastic_work_J - 1))
-    assert gap <= 1e-8 * 100.0
+    assert gap <= 1e-8 * fields["velocity_m_s"]
     assert np.allclose(parallel["plastic_work_J"], serial.series["plastic_work_J"], rtol=1e-8, atol=1e-14)
 
 
