@@ -168,7 +168,7 @@ def point_response(Frr, Frz, Fzr, Fzz, Ftt, cp, mu, bulk, update, ebar, sy0, h0,
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yield_stress, slope, plastic, work,
                         mu, bulk, code, params, dt, update, f, psi, mises, temperature, thermal,
-                        eos_state, viscous, length, eos_params, cell_stress):
+                        eos_state, viscous, length, eos_params, cell_stress, point_share):
     """Total-Lagrangian internal force (``update``: f += Σ Pᵀ∇₀N w, the return, the state) or only the
     points' ψ and q at the current state (``update`` False: nothing else changes), over the rank's cells.
     Returns the number of points that yielded. Arguments as :func:`fem.plasticity.axisymmetric_update`;
@@ -176,7 +176,8 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
     EOS (eos_state (n, 3, 3) = θ = J − 1, p, e per point, not empty): viscous (n,) J, length (n,) mm,
     eos_params as :func:`fem.eos.eos_params`. With the average nodal pressure (cell_stress (n,) not
     empty, :mod:`fem.nodal_pressure`) each point's volumetric Kirchhoff stress is J_q·cell_stress[c]
-    and its ψ only the deviatoric part (the volumetric energy is the nodes')."""
+    (the nodes' share) + point_share·K ln J_q (its own, the cell-volume mode's stabilisation) and its ψ
+    the deviatoric part + point_share·½K(ln J_q)² (the rest of the volumetric energy is the nodes')."""
     heating = temperature.shape[0] > 0
     with_eos = eos_state.shape[0] > 0
     nodal = cell_stress.shape[0] > 0
@@ -201,7 +202,10 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
                 cp[k] = cp_inv[c, q, k]
             tau_vol, e_vol = 0.0, 0.0
             if nodal:
-                tau_vol = (Frr * Fzz - Frz * Fzr) * Ftt * cell_stress[c]
+                J = (Frr * Fzz - Frz * Fzr) * Ftt
+                log_j = math.log(J) if J > 0.0 else -math.inf
+                tau_vol = J * cell_stress[c] + point_share * bulk * log_j
+                e_vol = 0.5 * point_share * bulk * log_j * log_j
             elif with_eos:
                 J = (Frr * Fzz - Frz * Fzr) * Ftt
                 if update:
@@ -242,6 +246,13 @@ def axisymmetric_finite(u, cells, grad, inv_r, weight, shape, cp_inv, ebar, yiel
             f[2 * n2] += Prr * g20 + Prz * g21 + hoop * shape[q, 2]
             f[2 * n2 + 1] += Pzr * g20 + Pzz * g21
     return yielded
+
+
+#: Share of the volumetric stiffness the points keep with the average nodal pressure (fem.volumetric =
+#: "nodal"): K ln J_q of its own at each point, so that a cell cannot change its volume while its nodes'
+#: averages do not (the element's zero-energy mode: without it a 500 m/s copper sphere inverted a rim
+#: cell at 0.5 µs). The nodes carry 1 − this (fem/nodal_pressure.py); measured in docs/finite_strain.md.
+POINT_SHARE = 0.03
 
 
 class FiniteStrainForce(PointStateReports):
@@ -293,7 +304,7 @@ class FiniteStrainForce(PointStateReports):
             from .nodal_pressure import NodalPressure
 
             self.nodal = NodalPressure(g, layout, material, parallel=elastic.parallel, dt_us=dt_us,
-                                       eos_params=eos_params(material) if eos else None)
+                                       eos_params=eos_params(material) if eos else None, share=1.0 - POINT_SHARE)
             self._cell_stress = self.nodal.cell_stress
         elif volumetric != "cell":
             raise ValueError(f"volumetric must be 'nodal' or 'cell' (got {volumetric!r})")
@@ -323,7 +334,7 @@ class FiniteStrainForce(PointStateReports):
                                    self.yield_stress, self.slope, self.plastic, self.work, self.mu, self.bulk,
                                    self.code, self.params, self.dt, update, f, self.psi, self.mises,
                                    self._temperature, self._thermal, self.eos_state, self.viscous, self.length,
-                                   self.eos_params, self._cell_stress)
+                                   self.eos_params, self._cell_stress, POINT_SHARE)
 
     def force(self, u: np.ndarray, out: np.ndarray) -> None:
         e = self.elastic

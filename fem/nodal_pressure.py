@@ -13,7 +13,10 @@ the volume change at the nodes instead, so that there are as many volume constra
 
 so each quadrature point of cell c carries the volumetric Kirchhoff stress J_q p̄_c (p̄ the mean
 Cauchy stress, tension positive) in place of its own K ln J_q, and the deviatoric part (Hencky's
-2μ dev ε_e and the J2 return) stays at the points. U is Hencky's ½K(ln J)², U′ = K ln J / J; with
+2μ dev ε_e and the J2 return) stays at the points. The nodes carry a share (1 − α, α =
+:data:`fem.finite_strain.POINT_SHARE`) of W_vol; the points keep α·½K(ln J_q)² of their own, which
+stops a cell from changing its volume while the nodal averages do not (the element's zero-energy
+mode; with the EOS that share is Hencky's, an error of α times the EOS's departure from K ln J). U is Hencky's ½K(ln J)², U′ = K ln J / J; with
 the Mie–Grüneisen EOS the nodes carry the EOS state (:func:`fem.eos.point_update` on θ = J_n − 1,
 e per reference volume, U′ = −(p + q)), each node's viscosity length the mean of its cells'.
 
@@ -72,7 +75,7 @@ def hencky_nodes(volume, volume0, bulk, ratio, stress):
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def eos_nodes(volume, volume0, state, length, params, dt, ratio, stress, viscous):
     """J_n, then the Mie–Grüneisen update of each node's (θ, p, e) on θ = J_n − 1; stress = −(p + q) (GPa),
-    viscous[n] += −q Δθ V⁰_n (J)."""
+    viscous[n] += −q Δθ V⁰_n (J, the nodes' whole; the force and energy take ``share`` of it)."""
     for n in range(len(volume)):
         j = volume[n] / volume0[n] if volume0[n] > 0.0 else 1.0
         ratio[n] = j
@@ -97,10 +100,12 @@ class NodalPressure:
     eos_params : :func:`fem.eos.eos_params` or None (Hencky's ½K(ln J)²).
     """
 
-    def __init__(self, geometry, layout, material, *, parallel: bool, eos_params=None, dt_us: float = 0.0):
+    def __init__(self, geometry, layout, material, *, parallel: bool, eos_params=None, dt_us: float = 0.0,
+                 share: float = 1.0):
         self.geometry = g = geometry
         self.layout = layout
         self.parallel = parallel
+        self.share = float(share)  # of W_vol carried by the nodes (the points keep 1 − share, fem.finite_strain)
         self.bulk = material.lame_GPa + 2.0 * material.shear_GPa / 3.0
         n_local = layout.n_local
         self._vector = None
@@ -152,17 +157,18 @@ class NodalPressure:
             eos_nodes(self.volume, self.volume0, self.state, self.length, self.eos_params, self.dt, self.ratio,
                       self.stress, self.viscous)
         cell_means(g.cells, self.stress, self.cell_stress)
+        self.cell_stress *= self.share
         return self.cell_stress
 
     def node_energy(self) -> np.ndarray:
         """(n_local,) W_vol per node at the last update, J: V⁰_n U(J_n) (Hencky) or V⁰_n e_n (EOS)."""
         if self.eos_params is None:
-            return 0.5 * self.bulk * np.log(self.ratio) ** 2 * self.volume0
-        return self.state[:, 2] * self.volume0
+            return self.share * 0.5 * self.bulk * np.log(self.ratio) ** 2 * self.volume0
+        return self.share * self.state[:, 2] * self.volume0
 
     def viscous_owned(self) -> float:
         """The viscous work of this rank's owned nodes, J (0 without the EOS)."""
-        return float(self.viscous[: self.layout.n_owned].sum()) if self.eos_params is not None else 0.0
+        return self.share * float(self.viscous[: self.layout.n_owned].sum()) if self.eos_params is not None else 0.0
 
     def max_pressure_owned(self) -> float:
         return float(self.state[: self.layout.n_owned, 1].max()) if self.eos_params is not None and \
