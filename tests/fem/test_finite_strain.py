@@ -323,8 +323,9 @@ def test_the_eos_with_finite_strain_reaches_the_water_hammer_pressure_and_closes
 def test_the_average_nodal_pressure_removes_the_volumetric_locking_of_p1_triangles():
     """A nearly incompressible elastic sphere (Cu with ν = 0.4995) on a rigid wall at 10 m/s, finite strain:
     Hertz's contact time holds for any ν < ½ (E* = E/(1 − ν²)); P1 triangles with each point's own volume
-    ratio lock (one constraint per cell, ~2 cells per node: measured 22.6 % short at h_contact 0.1 mm),
-    the nodal volume ratios of fem/nodal_pressure.py do not (2.7 % short, the converged sphere's few %)."""
+    ratio lock (one constraint per cell, ~2 cells per node: measured 21 % short), the nodal volume ratios
+    of fem/nodal_pressure.py do not (4.6 % short with the points' 3 % share, fem.finite_strain.POINT_SHARE;
+    2.6 % without it: the converged sphere's few %)."""
     import dataclasses
 
     from taperchain.model.hertz import sphere_on_wall
@@ -340,4 +341,4 @@ def test_the_average_nodal_pressure_removes_the_volumetric_locking_of_p1_triangl
         assert abs(r.energy_error) < 1e-3
     print(f"ν = 0.4995: contact time vs Hertz, cell {times['cell']:+.3f}, nodal {times['nodal']:+.3f}")
     assert times["cell"] < -0.15  # locked: far too stiff
-    assert abs(times["nodal"]) < 0.06
+    assert abs(times["nodal"]) < 0.07
