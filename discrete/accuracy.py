@@ -128,7 +128,7 @@ def run_method(scene: Scene, method: str, knob: float, *, repeats: bool = True) 
 
 def reference(scene: Scene, *, quick: bool = False) -> tuple[dict, dict]:
     """The tight reference and its disagreement with the cross-check (both dicts of observables)."""
-    lossless = scene.contact.restitution == 0.0
+    lossless = not scene.contact.lossy
     if lossless:
         fraction = QUICK_REFERENCE_FRACTION if quick else REFERENCE_FRACTION
         ref = run_method(scene, "yoshida4", fraction, repeats=False)

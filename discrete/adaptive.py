@@ -56,7 +56,7 @@ from .observables import brackets
 from .problem import ChainProblem
 from .cost import estimate
 from .solver import (NAME, KernelState, crossing_warning, first_peak_warnings, gap_stop, kernel_spec, potential_energy_J,
-                     progress_total, recorded_series)
+                     progress_total, recorded_series, restitution_details)
 from .survey import (ENERGY_TOLERANCE, RESOLVE_ENERGY, S_BAD, S_CROSS, S_CROSS_AT, S_KE, S_PE, S_SIZE, S_TAU,
                      S_WORST, UNRESOLVED_STEPS, Contacts, survey, survey_verdict)
 from .timestep import contact_times_us
@@ -246,6 +246,8 @@ def integrate_adaptive(problem: ChainProblem, scene, *, series=(), progress=None
                "dt_fixed_us": problem.dt_us, "dt_max_us": float(h.max()), "t_end_us": t_end,
                "chunks": int(len(chunk_table)), "levels_used": int(round(math.log2(h.max() / h.min()))) + 1,
                "ns_per_grain_step": 1e9 * kernel_s / max(steps * grains, 1)}
+    if problem.variable:
+        details["restitution"] = restitution_details(problem)
     warnings = first_peak_warnings(observables.E_K, grains)
     if events[K.EV_GAP_FOUND] > 0.0:  # a contact beyond the nearest neighbour closed (gaps.py)
         stopped = gap_stop(problem, events, t_us=_event_time(chunk_table, events[K.EV_GAP_STEP]))

@@ -63,7 +63,7 @@ import numba
 import numpy as np
 
 from . import kernel as K
-from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below
+from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below, table_omega, turns, variable_contact
 from .restitution import may_turn, seed_factor
 from .observables import PEAK_THRESHOLD, first_peaks
 from .problem import AUTO_DURATION_CONTACTS_PER_GRAIN, ChainProblem
@@ -89,6 +89,9 @@ FIELDS = F_HS + 9
 # in P2 (a damped kernel is never lossy), the preload's tail-wall offset Δ in
 # the parameter row's U (it has no grain).
 F_C, F_OFF = F_P2, F_U
+# ω(v) (contact_law.variable_contact; Verlet only, so the Yoshida sub-steps' slots are free): a
+# contact's largest approach speed since closing, 1/dt and its speed scale; its own 1 − ω in KEEP.
+F_VMAX, F_INVH, F_SCALE = F_HS + 3, F_HS + 4, F_HS + 5
 # per-lane event rows, after the single-chain kernel's EV_* layout
 _V_PREV, _A_PREV, _U_PREV, _DONE, _LIMIT = K.EV_SIZE, K.EV_SIZE + 1, K.EV_SIZE + 2, K.EV_SIZE + 3, K.EV_SIZE + 4
 _A_PREV2 = K.EV_A_PREV2
@@ -123,6 +126,8 @@ class ChainSetup:
     preload_kN: float = 0.0
     damping: str = "none"
     dashpots: np.ndarray | None = None
+    omega_tables: np.ndarray | None = None
+    speed_scales: np.ndarray | None = None
 
     @property
     def grains(self) -> int:
@@ -130,15 +135,17 @@ class ChainSetup:
 
     @property
     def group(self) -> tuple:
-        """Chains that can share a batch: same N and compiled kernel."""
-        return (self.grains,) + self.kernel
+        """Chains that can share a batch: same N, compiled kernel and ω(v) tables."""
+        tables = () if self.omega_tables is None else (self.omega_tables.tobytes(),)
+        return (self.grains,) + self.kernel + tables
 
     @property
     def kernel(self) -> tuple:
         """The arguments of :func:`build_batch_kernel` for this chain."""
-        lossy = self.keep < 1.0
+        variable = self.omega_tables is not None
+        lossy = self.keep < 1.0 or variable
         return (self.exponent, lossy, self.switch if lossy else "seed", self.integrator, self.damping,
-                self.preload_kN > 0.0)
+                self.preload_kN > 0.0, variable)
 
     def estimated_steps(self) -> float:
         """A cheap guess at the steps to the first peaks, for sorting batches."""
@@ -154,7 +161,7 @@ class ChainSetup:
                    max_steps=problem.steps, v0_mm_us=problem.v0_mm_us, exponent=problem.exponent,
                    integrator=problem.integrator, switch=problem.switch, u0_mm=problem.u0_mm,
                    tail_offset_mm=problem.tail_offset_mm, preload_kN=problem.preload_kN, damping=problem.damping,
-                   dashpots=problem.dashpots)
+                   dashpots=problem.dashpots, omega_tables=problem.omega_tables, speed_scales=problem.speed_scales)
 
 
 @dataclass(frozen=True)
@@ -198,21 +205,36 @@ class BatchTiming:
 # wraparound, so LLVM sees W consecutive addresses and emits SIMD loads/stores
 _U, _V, _A, _P, _P2, _PHI, _K, _M, _FL, _KEEP, _D = (np.uint64(f * W) for f in range(F_HS))
 _C, _OFF = np.uint64(F_C * W), np.uint64(F_OFF * W)
+_VMAX, _INVH, _SCALE = np.uint64(F_VMAX * W), np.uint64(F_INVH * W), np.uint64(F_SCALE * W)
 _HS = tuple(np.uint64((F_HS + 3 * j) * W) for j in range(3))
 _ROW = np.uint64(FIELDS * W)
+#: The ``tables`` argument of a kernel without ω(v) (never read).
+NO_TABLES = np.zeros((4, 1))
 _ONE = np.uint64(W)
 
 
 @numba.njit(inline="always")
-def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, rate):
+def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, rate, variable):
     """Force of the contact stored in row ``r`` at overlap d: the shared law (contact_law.py).
 
     Its restitution history lives in the row's P (both switches), P2 and PHI
     (the located switch) slots (restitution.py); ``correct`` applies the located
     switch's turn correction (False where no lane turns). Damped: its dashpot
-    in the C slot, ``rate`` = δ̇.
+    in the C slot, ``rate`` = δ̇. With ω(v) (``variable``): the contact's own
+    1 − ω in KEEP (read by :func:`_read_turns` where it turns), its largest
+    approach speed in VMAX, 1/dt in INVH and its speed scale in SCALE.
     """
     p1 = S[r + _P + l]
+    if variable:   # a turning contact's ω_c has been read (_read_turns)
+        f, dd, new, _, kept, vmax = variable_contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l],
+                                                     S[r + _KEEP + l], S[r + _VMAX + l], S[r + _INVH + l],
+                                                     S[r + _SCALE + l], form, m_exp, floor, correct)
+        S[r + _P2 + l] = p1
+        S[r + _PHI + l] = new
+        S[r + _P + l] = dd
+        S[r + _KEEP + l] = kept
+        S[r + _VMAX + l] = vmax
+        return f
     c = S[r + _C + l] if damping != NO_DAMPING else 0.0
     f, dd, new, _ = contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l],
                             form, m_exp, floor, lossy, correct, damping, c, rate)
@@ -222,6 +244,26 @@ def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, r
             S[r + _PHI + l] = new
         S[r + _P + l] = dd
     return f
+
+
+@numba.njit(inline="always")
+def _read_turns(S, r, tables, row, floor, width):
+    """ω(v): keep = 1 − ω(v_c), v_c → −v_c in every lane where row r's contact turns now (contact_law.turns).
+
+    The contact's overlap is in the row's D slot; its table is ``tables[row]``, ``tables[row + 1]``.
+    A branch-free count first: the table is read only where a lane turns (a read inside the force
+    loop made it ~17× slower).
+    """
+    count = 0
+    for lane in range(width):
+        l = np.uint64(lane)
+        count += turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor)
+    if count:
+        for lane in range(width):
+            l = np.uint64(lane)
+            if turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor):
+                S[r + _KEEP + l] = 1.0 - table_omega(S[r + _VMAX + l], tables, row)
+                S[r + _VMAX + l] = -S[r + _VMAX + l]
 
 
 @numba.njit(inline="always")
@@ -261,25 +303,26 @@ def _initial_forces(S, base, n, form, m_exp, floor, damping, width):
     for lane in range(width):
         l = np.uint64(lane)
         S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, False, False, False, floor, damping,
-                                  -S[r + _V + l])
+                                  -S[r + _V + l], False)
     for i in range(n - 1):
         q = r + _ROW
         for lane in range(width):
             l = np.uint64(lane)
             f = _contact(S, r, S[r + _U + l] - S[q + _U + l], l, form, m_exp, False, False, False, floor, damping,
-                         S[r + _V + l] - S[q + _V + l])
+                         S[r + _V + l] - S[q + _V + l], False)
             S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
             S[q + _FL + l] = f
         r = q
     for lane in range(width):
         l = np.uint64(lane)
         f = _contact(S, r, S[r + _U + l] + S[base + _OFF + l], l, form, m_exp, False, False, False, floor, damping,
-                     S[r + _V + l])
+                     S[r + _V + l], False)
         S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
 
 
 @numba.njit(inline="always")
-def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, width, damping, preload):
+def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, width, damping, preload, variable,
+                 tables):
     """One Verlet (sub)step of the W chains of the block at ``S[base:]``.
 
     Per row i: drift row i+1 (u += s·v + s²/2·a, v += s/2·a), the force f of
@@ -289,7 +332,8 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
     skipped. ``hs`` is the slot of the sub-step's factors. Returns the new
     front: one row further once the force reaches the first resting row.
     Damped (``damping``): each contact's rate from the predicted velocities
-    (:func:`_predicted`); ``preload``: the tail wall's overlap is u + Δ.
+    (:func:`_predicted`); ``preload``: the tail wall's overlap is u + Δ;
+    ``variable``: ω(v) from ``tables`` (4, K) (pair ln v, ω; wall ln v, ω).
     """
     hh = hs + _ONE
     hk = hs + _ONE + _ONE
@@ -301,12 +345,21 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
         a0 = S[r + _A + l]
         S[r + _U + l] += S[r + hs + l] * S[r + _V + l] + S[r + hh + l] * a0
         S[r + _V + l] += S[r + hk + l] * a0
-        rate = -_predicted(S, r, l, hk) if damped else 0.0
-        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor, damping,
-                                  rate)
+        if variable:   # the force after the head wall's ω_c is read
+            S[p + _D + l] = -S[r + _U + l]
+        else:
+            rate = -_predicted(S, r, l, hk) if damped else 0.0
+            S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor,
+                                      damping, rate, False)
+    if variable:
+        _read_turns(S, p, tables, 2, floor, width)
+        for lane in range(width):
+            l = np.uint64(lane)
+            S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor,
+                                      NO_DAMPING, 0.0, True)
     for i in range(front):
         q = r + _ROW
-        if located:
+        if located or variable:
             # two passes: the overlaps first, so that the located switch's
             # division is paid only in the rare rows where a contact turns
             fixes = 0
@@ -317,32 +370,43 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
                 dd = d if d > floor else 0.0
                 S[r + _D + l] = dd
                 p1 = S[r + _P + l]
-                fixes += may_turn(seed_factor(dd, p1, S[r + _KEEP + l]), S[r + _PHI + l], p1, S[r + _P2 + l])
+                if variable:   # a branch change (this contact's ω is fixed only at its turn: contact_law.py)
+                    fixes += ((dd > p1) != (S[r + _PHI + l] == 1.0)) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
+                else:
+                    fixes += may_turn(seed_factor(dd, p1, S[r + _KEEP + l]), S[r + _PHI + l], p1, S[r + _P2 + l])
+            if variable:
+                _read_turns(S, r, tables, 0, floor, width)
             if fixes:
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, True, floor,
-                                                   NO_DAMPING, 0.0))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, located, located,
+                                                   floor, NO_DAMPING, 0.0, variable))
             else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, False, floor,
-                                                   NO_DAMPING, 0.0))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, located, False,
+                                                   floor, NO_DAMPING, 0.0, variable))
             r = q
             continue
         for lane in range(width):
             l = np.uint64(lane)
             u1 = _drift(S, q, r, l, hs, hh, hk)
             rate = _predicted(S, r, l, hk) - _predicted(S, q, l, hk) if damped else 0.0
-            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor, damping, rate)
+            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor, damping, rate,
+                         False)
             _kick(S, r, q, l, hk, f)
         r = q
     if front == n - 1:
+        if variable:   # the tail wall's ω_c (never preloaded)
+            for lane in range(width):
+                l = np.uint64(lane)
+                S[r + _D + l] = S[r + _U + l]
+            _read_turns(S, r, tables, 2, floor, width)
         for lane in range(width):
             l = np.uint64(lane)
             rate = _predicted(S, r, l, hk) if damped else 0.0
             d = S[r + _U + l] + S[base + _OFF + l] if preload else S[r + _U + l]
-            f = _contact(S, r, d, l, form, m_exp, lossy, located, located, floor, damping, rate)
+            f = _contact(S, r, d, l, form, m_exp, lossy, located, located, floor, damping, rate, variable)
             acc = (S[r + _FL + l] - f) * S[r + _M + l]
             S[r + _A + l] = acc
             S[r + _V + l] += S[r + hk + l] * acc
@@ -425,14 +489,14 @@ def _watch_tail(S, t, E, step, tail_wall, base, preload):
 
 @lru_cache(maxsize=32)
 def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: str, damping: str = "none",
-                       preload: bool = False):
+                       preload: bool = False, variable: bool = False):
     """Compile (or load from numba's cache) the block integrator for one group.
 
-    The returned ``integrate(S, E, tail_wall, n, rows_swept, W)`` runs every
+    The returned ``integrate(S, E, tail_wall, n, rows_swept, W, tables)`` runs every
     block of ``S`` (blocks × (1 + n) × FIELDS × W, flattened) until all
     its lanes have found their peaks or reached their step limit; per-lane
     results land in ``E`` (blocks × EVENTS × W), lane-rows swept per block in
-    ``rows_swept``.
+    ``rows_swept``; ``tables`` (4, K) the group's ω(v) tables (:data:`NO_TABLES` without).
     """
     form, m_exp, floor = law_form(exponent), exponent - 1.0, open_below(exponent)
     located = lossy and switch == "located"
@@ -441,7 +505,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     kind = DAMPING[damping]
 
     @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
-    def integrate(S, E, tail_wall, n, rows_swept, width):
+    def integrate(S, E, tail_wall, n, rows_swept, width, tables):
         size = np.uint64((1 + n) * FIELDS * W)
         for b in range(E.shape[0]):
             base = np.uint64(b) * size
@@ -466,12 +530,12 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
                 step += 1
                 rows += (front + 1) * n_sub
                 front = _sweep_block(S, base, n, hs0, front, form, m_exp, lossy, located, floor, width, kind,
-                                     preload)
+                                     preload, variable, tables)
                 if n_sub == 3:
                     front = _sweep_block(S, base, n, hs1, front, form, m_exp, lossy, located, floor, width, kind,
-                                         preload)
+                                         preload, variable, tables)
                     front = _sweep_block(S, base, n, hs2, front, form, m_exp, lossy, located, floor, width, kind,
-                                         preload)
+                                         preload, variable, tables)
                 if front == n - 1:
                     active -= _watch_tail(S, t, Eb, step, twb, base, preload)
                 elif step >= Eb[_LIMIT].min():
@@ -524,6 +588,11 @@ def _pack(setups: list[ChainSetup]):
             rows[c, :, F_HS + 3 * j + 2] = 0.5 * step
         rows[c, :, F_KEEP] = s.keep
         rows[c, :, F_PHI] = s.keep   # the history the solver's initial force evaluation leaves
+        if s.omega_tables is not None:   # ω(v): keep starts at 1 (s.keep is 1), speed scales in history order
+            rows[c, :, F_INVH] = 1.0 / s.dt_us
+            rows[c, 0, F_SCALE] = s.speed_scales[n - 1]
+            rows[c, 1:-1, F_SCALE] = s.speed_scales[:n - 1]
+            rows[c, -1, F_SCALE] = s.speed_scales[n]
         rows[c, 0, F_K] = s.k_head
         rows[c, 1:, F_M] = 1.0 / s.masses_mg
         rows[c, 1:-1, F_K] = s.k_pairs
@@ -567,7 +636,7 @@ def _run_group(setups: list[ChainSetup]) -> tuple[list[ChainOutcome], BatchTimin
     S, E, tail_wall = _pack(setups)
     rows_swept = np.zeros(E.shape[0], dtype=np.int64)
     start = time.perf_counter()
-    integrate(S, E, tail_wall, n, rows_swept, W)
+    integrate(S, E, tail_wall, n, rows_swept, W, _tables(first))
     kernel_s = time.perf_counter() - start
     ev = E.transpose(0, 2, 1).reshape(-1, EVENTS)
     outcomes = []
@@ -590,7 +659,12 @@ def _warm_up(integrate, n: int) -> None:
     S = np.zeros((1 + n) * FIELDS * W)
     E = np.zeros((1, EVENTS, W))
     E[0, _DONE] = -1.0
-    integrate(S, E, np.zeros((1, W), dtype=np.bool_), n, np.zeros(1, dtype=np.int64), W)
+    integrate(S, E, np.zeros((1, W), dtype=np.bool_), n, np.zeros(1, dtype=np.int64), W, NO_TABLES)
+
+
+def _tables(setup: ChainSetup) -> np.ndarray:
+    """The group's ω(v) tables (4, K) as the kernel reads them, or :data:`NO_TABLES`."""
+    return NO_TABLES if setup.omega_tables is None else np.ascontiguousarray(setup.omega_tables, dtype=float)
 
 
 def _refine(events: np.ndarray, setup: ChainSetup, ke_in: float, steps: int) -> ChainOutcome:

@@ -25,6 +25,32 @@ Clipping at zero is LAMMPS's ``limit_damping``: a dashpot may not pull the
 grains together as they separate. Kuwabara–Kono's A is a material time, the
 same for every contact; c is stored per contact (``damping`` arrays).
 
+Velocity-dependent restitution (``contact.restitution = "fem-calibrated" |
+"table"``, compiled in only then: :func:`variable_contact`). The law is the
+same Walton–Braun law with a per-contact ``keep = 1 − ω`` instead of one
+constant, and two more history rows (restitution.py: H_KEEP, H_VMAX):
+
+    v_c = max over the steps since the contact closed of (δ_m − δ_{m−1})/h · s_c   (approach speed, mm/µs)
+    ω_c = ω(v_c)   fixed when the contact turns to unloading (its branch factor was 1, δ stops growing)
+
+ω(v) is :func:`table_omega`, linear in ln v between the table's points and
+held at the ends (taperchain/model/restitution.py, the same interpolation);
+s_c is the contact's speed scale (1, or V_y,ref/V_y,c for calibrated tables).
+Why the largest approach speed since closing: for two free bodies the approach
+speed is largest at first touch, so v_c is the impact speed (to O(h^2.5) from
+the first full step); in a chain started just touching a contact closes at a
+vanishing speed (the precursor) and its approach speed peaks as the pulse
+passes, which is the impact speed that contact sees. Why fixed at the turn:
+ω then depends only on the history before the turn, so the jump at the turn
+has a definite size and the located switch (restitution.py) places it to
+O(h²) exactly as for a constant ω; an ω read from the current approach speed
+would be ω(0) at every turn. A contact that reloads before opening keeps its
+v_c (the largest so far) and takes ω(v_c) again at its next turn; an open
+contact forgets it. The kernels call :func:`turns` for every contact before
+their force loop and, only where one turns, set keep = 1 − :func:`table_omega`
+and v_c → −v_c (the sign marks ω as read for this v_c); then
+:func:`variable_contact` in the force loop (docs/discrete_features.md).
+
 Open below a floor: a contact counts as open while δ^(n−1) < FORCE_LAW_FLOOR =
 1e-200 (δ < 1e-133 mm for Hertz), so that the super-exponentially small
 precursor ahead of a pulse never forms subnormal numbers (kernel.py).
@@ -117,3 +143,66 @@ def contact(d, k, p1, p2, phi, keep, form, m, floor, lossy, correct, damping, c,
     elif damping == LINEAR_DASHPOT:
         f = max(loading + (c * rate if dd > 0.0 else 0.0), 0.0)
     return f, dd, new, loading
+
+
+@numba.njit(inline="always")
+def table_omega(speed, tables, row):
+    """ω(v) of a table: linear in ln v between the points, the end values beyond them (v ≤ 0: the first).
+
+    ``tables[row]`` (K,) increasing ln v (v in mm/µs), ``tables[row + 1]`` (K,) ω; a table padded by
+    repeating its last point reads the same. (The 2-D array and a row, not row views: a view read in
+    the kernels' contact loop cost 70 ns per grain-step.)
+    """
+    last = tables.shape[1] - 1
+    if speed <= 0.0:
+        return tables[row + 1, 0]
+    x = math.log(speed)
+    if x <= tables[row, 0]:
+        return tables[row + 1, 0]
+    if x >= tables[row, last]:
+        return tables[row + 1, last]
+    j = 1
+    while tables[row, j] < x:
+        j += 1
+    t = (x - tables[row, j - 1]) / (tables[row, j] - tables[row, j - 1])
+    return tables[row + 1, j - 1] + t * (tables[row + 1, j] - tables[row + 1, j - 1])
+
+
+@numba.njit(inline="always")
+def turns(d, p1, phi, vmax, floor) -> bool:
+    """True where a contact with ω(v) turns to unloading with a new v_c: its ω_c is to be read now.
+
+    (δ clipped at the floor has not grown, it is closed, its branch factor was 1 (loading) and
+    v_max > 0: not yet read; :func:`variable_contact`.) The caller then sets keep = 1 − ω(v_max)
+    (:func:`table_omega`) and v_max = −v_max before calling :func:`variable_contact`.
+    """
+    dd = d if d > floor else 0.0
+    return (dd <= p1) & (dd > 0.0) & (phi == 1.0) & (vmax > 0.0)
+
+
+@numba.njit(inline="always")
+def variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, form, m, floor, correct):
+    """(F, δ, φ_new, F_loading, keep, v_max) of one contact with ω(v) (module docstring).
+
+    As :func:`contact` lossy, undamped, with this contact's own ``keep`` = 1 − ω_c (history H_KEEP)
+    and ``vmax`` = ±v_c so far (H_VMAX, mm/µs); ``inv_h`` = 1/h of the current step (0 at the
+    initial force evaluation: no speed is taken), ``scale`` = s_c. Where :func:`turns`, the caller
+    has read keep = 1 − ω(v_max) from the contact's table and set v_max = −v_max first (the table
+    is read by the caller, which holds the array: an array passed down into these inlined scalar
+    functions cost ~70 ns per grain-step in reference counting). The caller stores the new
+    history (δ, p1, φ_new, keep, v_max).
+
+    The sign of ``vmax`` caches the table look-up: negative once ``keep`` has been read for |v_max|,
+    positive when v_c has grown since. A closed contact that jitters about a constant overlap turns
+    at almost every step; without the cache each turn would pay a logarithm (measured: 84 against
+    3.6 ns per grain-step on N = 20). The numbers are the same: ω_c is a function of v_c alone.
+    """
+    dd = d if d > floor else 0.0
+    if dd > p1:        # loading: the approach speed, its largest since closing
+        speed = (dd - p1) * inv_h * scale
+        if speed > abs(vmax):
+            vmax = speed   # > 0: keep not yet read for it (< 0: keep is ω(|v_max|)'s, read at a turn)
+    f, dd, new, loading = contact(dd, k, p1, p2, phi, keep, form, m, floor, True, correct, NO_DAMPING, 0.0, 0.0)
+    if dd == 0.0:      # open: the next closing starts afresh
+        vmax = 0.0
+    return f, dd, new, loading, keep, vmax

@@ -69,8 +69,8 @@ from functools import lru_cache
 import numba
 import numpy as np
 
-from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below
-from .restitution import H_FACTOR, H_PREV, H_PREV2
+from .contact_law import DAMPING, NO_DAMPING, contact, law_form, open_below, table_omega, turns, variable_contact
+from .restitution import H_FACTOR, H_KEEP, H_PREV, H_PREV2, H_VMAX
 
 # Layout of the ``events`` array shared with observables.py.
 EV_THRESHOLD, EV_KE_FOUND, EV_KE_STEP, EV_F_FOUND, EV_F_STEP = 0, 1, 2, 3, 4
@@ -82,8 +82,11 @@ EV_A_PREV2 = 18     # the tail grain's acceleration two steps back (carried acro
 EV_GAP_FOUND, EV_GAP_STEP, EV_GAP_WHICH = 19, 20, 21   # a contact beyond the nearest neighbour (gaps.py)
 EV_SIZE = 22
 
-#: Rows of the ``features`` argument (:func:`feature_arrays`).
-F_DAMPING, F_GAP, F_TAIL_OFFSET = 0, 1, 2
+#: Rows of the ``features`` argument (:func:`feature_arrays`); the last five only with ω(v): each
+#: contact's speed scale, then ln v (mm/µs) and ω of the pair table (F_TABLE, + 1) and of the wall
+#: table (F_WALL_TABLE, + 1).
+F_DAMPING, F_GAP, F_TAIL_OFFSET, F_SPEED_SCALE, F_TABLE = 0, 1, 2, 3, 4
+F_WALL_TABLE = F_TABLE + 2
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -106,6 +109,7 @@ class KernelSpec:
     preload: bool = False        # the tail wall moved by Δ (walls.preload_kN > 0)
     damping: str = "none"        # contact.damping: "none", "kuwabara-kono", "linear"
     watch_gaps: bool = False     # stop when a grain overlaps the grain or wall two places away
+    variable: bool = False       # ω(v) per contact (contact.restitution = "fem-calibrated" | "table"; lossy too)
 
 
 @lru_cache(maxsize=64)
@@ -120,11 +124,26 @@ def build_kernel(spec: KernelSpec):
     preload, watch_gaps = spec.preload, spec.watch_gaps
     damping = DAMPING[spec.damping]
     damped = damping != NO_DAMPING
+    variable = spec.variable
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def one_contact(d, stiffness, previous, j, keep, c, rate):
-        """(force, potential a·δⁿ) of contact ``j`` at overlap ``d`` (rate δ̇, dashpot c); updates its history."""
-        if lossy:
+    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+        """(force, potential a·δⁿ) of contact ``j`` at overlap ``d`` (rate δ̇, dashpot c); updates its history.
+
+        With ω(v) (``variable``): 1/h of the step, the contact's speed scale and its table,
+        ``features[row]`` and ``features[row + 1]`` (contact_law.py).
+        """
+        if variable:
+            p1 = previous[H_PREV, j]   # a turning contact's ω_c has been read (read_turns)
+            f, d, new, loading, kept, vmax = variable_contact(
+                d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], previous[H_KEEP, j],
+                previous[H_VMAX, j], inv_h, scale, form, m_exp, floor, correct)
+            previous[H_PREV, j] = d
+            previous[H_PREV2, j] = p1
+            previous[H_FACTOR, j] = new
+            previous[H_KEEP, j] = kept
+            previous[H_VMAX, j] = vmax
+        elif lossy:
             p1 = previous[H_PREV, j]
             f, d, new, loading = contact(d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], keep,
                                          form, m_exp, floor, lossy, correct, damping, c, rate)
@@ -151,11 +170,16 @@ def build_kernel(spec: KernelSpec):
         """
         n = u.shape[0]
         pe = 0.0
+        inv_h = 0.0
+        if variable:   # ω(v): 1/h (no speed at the initial evaluation), and ω_c of the contacts that turn now
+            inv_h = 0.5 / hk if hk > 0.0 else 0.0
+            read_turns(u, previous, features)
         for i in range(n - 1):
             c, rate = 0.0, 0.0
             if damped:
                 c, rate = features[F_DAMPING, i], (v[i] + hk * acc[i]) - (v[i + 1] + hk * acc[i + 1])
-            f, e = one_contact(u[i] - u[i + 1], k[i], previous, i, keep, c, rate)
+            scale = features[F_SPEED_SCALE, i] if variable else 1.0
+            f, e = one_contact(u[i] - u[i + 1], k[i], previous, i, keep, c, rate, inv_h, scale, features, F_TABLE)
             pe += e
             g[i + 1] = f
         g[0] = 0.0
@@ -163,7 +187,8 @@ def build_kernel(spec: KernelSpec):
             c, rate = 0.0, 0.0
             if damped:
                 c, rate = features[F_DAMPING, n - 1], -(v[0] + hk * acc[0])
-            f, e = one_contact(-u[0], k_head, previous, n - 1, keep, c, rate)
+            scale = features[F_SPEED_SCALE, n - 1] if variable else 1.0
+            f, e = one_contact(-u[0], k_head, previous, n - 1, keep, c, rate, inv_h, scale, features, F_WALL_TABLE)
             pe += e
             g[0] = f
         g[n] = 0.0
@@ -174,10 +199,32 @@ def build_kernel(spec: KernelSpec):
             d = u[n - 1]
             if preload:
                 d = u[n - 1] + features[F_TAIL_OFFSET, 0]
-            f, e = one_contact(d, k_tail, previous, n, keep, c, rate)
+            scale = features[F_SPEED_SCALE, n] if variable else 1.0
+            f, e = one_contact(d, k_tail, previous, n, keep, c, rate, inv_h, scale, features, F_WALL_TABLE)
             pe += e
             g[n] = f
         return pe
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def read_turns(u, previous, features):
+        """keep = 1 − ω(v_c) and v_c → −v_c (read) in the history of every contact that turns now (contact_law.turns).
+
+        A branch-free count over the pairs first; the tables are read only in the rare step where one
+        turns (a table read inside the force loop cost ~30–80 ns per grain-step: it is not vectorised).
+        """
+        n = u.shape[0]
+        count = 0
+        for i in range(n - 1):
+            count += turns(u[i] - u[i + 1], previous[H_PREV, i], previous[H_FACTOR, i], previous[H_VMAX, i], floor)
+        if count:
+            for i in range(n - 1):
+                if turns(u[i] - u[i + 1], previous[H_PREV, i], previous[H_FACTOR, i], previous[H_VMAX, i], floor):
+                    previous[H_KEEP, i] = 1.0 - table_omega(previous[H_VMAX, i], features, F_TABLE)
+                    previous[H_VMAX, i] = -previous[H_VMAX, i]
+        for j, d, on in ((n - 1, -u[0], head_wall), (n, u[n - 1], tail_wall)):
+            if on and turns(d, previous[H_PREV, j], previous[H_FACTOR, j], previous[H_VMAX, j], floor):
+                previous[H_KEEP, j] = 1.0 - table_omega(previous[H_VMAX, j], features, F_WALL_TABLE)
+                previous[H_VMAX, j] = -previous[H_VMAX, j]
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def gap_closed(u, gaps, offset):
@@ -332,18 +379,31 @@ def build_kernel(spec: KernelSpec):
     return integrate, accelerations
 
 
-def feature_arrays(grains: int, *, tail_offset_mm: float = 0.0, damping=None, gaps_mm=None) -> np.ndarray:
+def feature_arrays(grains: int, *, tail_offset_mm: float = 0.0, damping=None, gaps_mm=None, speed_scales=None,
+                   omega_tables=None) -> np.ndarray:
     """The kernels' ``features`` argument, (3, N+1): rows F_DAMPING, F_GAP, F_TAIL_OFFSET.
+
+    With ω(v) (``omega_tables`` (4, K): ln v and ω of the pair table, then of the wall table,
+    problem.py) it is (8, max(N+1, K)): rows F_SPEED_SCALE (each contact's speed scale, history
+    order) and F_TABLE … F_TABLE + 3 the tables (padded by repeating their last point).
 
     F_DAMPING: each contact's dashpot coefficient (contact_law.py) in the
     restitution history's order (pair i in column i, head wall N−1, tail wall
     N); F_GAP: the closure thresholds of gaps.py (N used); F_TAIL_OFFSET[0]:
     Δ of the preload. Zeros where a feature is not compiled in (never read).
     """
-    features = np.zeros((3, grains + 1))
+    if omega_tables is not None:
+        tables = np.asarray(omega_tables, dtype=float)
+        width = max(grains + 1, tables.shape[1])
+        features = np.zeros((F_TABLE + 4, width))
+        features[F_SPEED_SCALE, :grains + 1] = speed_scales
+        features[F_TABLE:, :tables.shape[1]] = tables
+        features[F_TABLE:, tables.shape[1]:] = tables[:, -1:]
+    else:
+        features = np.zeros((3, grains + 1))
     features[F_TAIL_OFFSET, 0] = tail_offset_mm
     if damping is not None:
-        features[F_DAMPING] = damping
+        features[F_DAMPING, :grains + 1] = damping
     if gaps_mm is not None:
         features[F_GAP, :grains] = gaps_mm
     return features

@@ -270,7 +270,8 @@ def solve_ivp_chain(scene: Scene, *, method: str = "DOP853", rtol: float = 1e-10
     if not 0.0 < rtol < 1.0:
         raise ValueError(f"rtol must be in (0, 1) (got {rtol!r})")
     problem = problem_of(scene)
-    for path, used in (("walls.preload_kN", problem.preload_kN > 0.0), ("contact.damping", problem.damping != "none")):
+    for path, used in (("walls.preload_kN", problem.preload_kN > 0.0), ("contact.damping", problem.damping != "none"),
+                       ("contact.restitution", problem.variable)):
         if used:   # not modelled here: refuse rather than integrate another problem
             raise SceneError(path, "the event-located ODE reference (discrete/odeint.py) does not model it")
     chain = problem.chain

@@ -36,6 +36,7 @@ import numpy as np
 
 from taperchain.errors import SceneError
 from taperchain.model.chain import Chain
+from taperchain.model.restitution import RestitutionTable, calibrated, speed_scales
 from taperchain.model.scene import DAMPING_COEFFICIENT, SERIES_DISCRETE, Scene, chain_of
 from taperchain.model.units import mm_us
 
@@ -62,7 +63,7 @@ class ChainProblem:
 
     chain : geometry, material and walls.
     exponent : n of V = a·δⁿ.
-    restitution : Walton–Braun ω (0 = elastic).
+    restitution : Walton–Braun ω (0 = elastic; 0 also with an ω(v) law, which ``omega_tables`` holds).
     switch : "located" or "seed" (restitution.py).
     integrator : "verlet" or "yoshida4".
     v0_mm_us : the head grain's initial speed.
@@ -83,6 +84,11 @@ class ChainProblem:
     fraction : run.contact_time_fraction (the adaptive step's fraction of the active contact time).
     max_steps : the run's step budget (run.max_steps).
     stop_crossing : stop when grains pass through each other (run.pass_through = "stop", survey.py).
+    restitution_law : "constant", or contact.restitution's "fem-calibrated" | "table" (ω(v)).
+    omega_tables : (4, K) ln v (v in mm/µs) and ω of the grain–grain table, then of the grain–wall
+        table (:func:`omega_tables`); None for a constant ω.
+    speed_scales : (N+1,) each contact's speed scale s_c in history order (model/restitution.py).
+    restitution_sources : where the two tables came from (files, or "scene").
     """
 
     chain: Chain
@@ -107,10 +113,19 @@ class ChainProblem:
     fraction: float = 1.0 / 1500.0
     max_steps: int = 1_000_000_000
     stop_crossing: bool = True
+    restitution_law: str = "constant"
+    omega_tables: np.ndarray | None = None
+    speed_scales: np.ndarray | None = None
+    restitution_sources: tuple = ()
 
     @property
     def lossy(self) -> bool:
-        return self.restitution > 0.0
+        return self.restitution > 0.0 or self.variable
+
+    @property
+    def variable(self) -> bool:
+        """ω(v) per contact (contact.restitution = "fem-calibrated" | "table")."""
+        return self.omega_tables is not None
 
     @property
     def dissipative(self) -> bool:
@@ -124,7 +139,7 @@ class ChainProblem:
 
 def check(scene: Scene) -> None:
     """Refuse scenes the discrete kernels cannot run (one-line SceneErrors)."""
-    if scene.run.integrator == "yoshida4" and scene.contact.restitution > 0:
+    if scene.run.integrator == "yoshida4" and scene.contact.lossy:
         raise SceneError("run.integrator", "yoshida4 takes only contact.restitution = 0 (its backward sub-step "
                                            "would flip the loading/unloading test); use verlet")
     bad = [s for s in scene.outputs.series if s not in SERIES_DISCRETE]
@@ -133,7 +148,7 @@ def check(scene: Scene) -> None:
                                            f"{', '.join(SERIES_DISCRETE)}")
     c, w = scene.contact, scene.walls
     if c.damping != "none":
-        if c.restitution > 0:
+        if c.lossy:
             raise SceneError("contact.damping", f'"{c.damping}" replaces Walton–Braun: set contact.restitution = 0 '
                                                 "(one loss model per contact)")
         if scene.run.integrator == "yoshida4":
@@ -142,7 +157,7 @@ def check(scene: Scene) -> None:
         if c.damping == "kuwabara-kono" and c.exponent < 2.0:
             raise SceneError("contact.damping", f'"kuwabara-kono" needs contact.exponent ≥ 2 (its δ^(n−2) diverges '
                                                 f"at first touch; got {c.exponent:g})")
-    if w.preload_kN > 0 and c.restitution > 0:
+    if w.preload_kN > 0 and c.lossy:
         raise SceneError("walls.preload_kN", "cannot be combined with contact.restitution > 0: Walton–Braun's "
                                              "(1 − ω)·F jumps by ω·F0 at every turn of a preloaded contact, however "
                                              "small the pulse; use contact.damping")
@@ -199,18 +214,55 @@ def translate(scene: Scene) -> ChainProblem:
         state = _static_state(chain, float(n), f0)
         features |= {"preload_kN": f0, "u0_mm": state.u_mm, "tail_offset_mm": state.tail_offset_mm,
                      "static_energy_J": state.energy_J}
+    if isinstance(scene.contact.restitution, str):
+        features |= _restitution_law(scene, chain, float(n))
     if scene.contact.damping != "none":
         features |= {"damping": scene.contact.damping,
                      "dashpots": _dashpots(scene, chain, float(n), v0, dt, f0)}
     ke_in = 0.5 * chain.masses_mg[0] * v0**2
     # watched only where a gap could close, and only when a breakdown stops the run (run.pass_through)
     watch = scene.run.pass_through == "stop" and gaps.may_close(chain, float(n), ke_in + features.get("static_energy_J", 0.0))
-    return ChainProblem(chain=chain, exponent=float(n), restitution=scene.contact.restitution,
+    omega = scene.contact.restitution if not isinstance(scene.contact.restitution, str) else 0.0
+    return ChainProblem(chain=chain, exponent=float(n), restitution=omega,
                         switch=scene.contact.unloading_switch, integrator=scene.run.integrator, v0_mm_us=v0,
                         dt_us=dt, duration_us=duration, steps=steps, stop_at_peaks=scene.run.duration_us is None,
                         interval_us=interval, watch_gaps=watch, stepping=scene.run.stepping,
                         fraction=scene.run.contact_time_fraction, max_steps=scene.run.max_steps,
                         stop_crossing=scene.run.pass_through == "stop", **features)
+
+
+def omega_tables(pair: RestitutionTable, wall: RestitutionTable) -> np.ndarray:
+    """(4, K) the kernels' tables: ln v (v in mm/µs) and ω = 1 − e² of ``pair``, then of ``wall``; the shorter
+    padded by repeating its last point (contact_law.table_omega reads it the same)."""
+    size = max(len(pair.speeds_m_s), len(wall.speeds_m_s))
+    rows = []
+    for table in (pair, wall):
+        log_v = np.log(mm_us(np.asarray(table.speeds_m_s)))
+        omega = table.omega
+        pad = size - len(log_v)
+        rows += [np.concatenate((log_v, np.repeat(log_v[-1:], pad))), np.concatenate((omega, np.repeat(omega[-1:], pad)))]
+    return np.array(rows)
+
+
+def _restitution_law(scene: Scene, chain: Chain, exponent: float) -> dict:
+    """The ω(v) law of contact.restitution = "fem-calibrated" | "table" (model/restitution.py)."""
+    c = scene.contact
+    if c.restitution == "fem-calibrated":
+        if exponent != 2.5:
+            raise SceneError("contact.restitution", f'"fem-calibrated" tables are measured on Hertz contacts: needs '
+                                                    f"contact.exponent = 2.5 (got {exponent:g})")
+        changed = sorted(p for p in scene.explicit if p.startswith("material."))
+        if changed:
+            raise SceneError("contact.restitution", f'"fem-calibrated" tables are for {scene.chain.material}\'s own '
+                                                    f"constants: remove {changed[0]} or give a contact.restitution_table")
+        tables = calibrated(scene.chain.material, c.calibration_hardening)
+        pair, wall = tables["sphere_sphere"], tables["sphere_wall"]
+        scales = speed_scales(chain, "calibrated")
+    else:
+        pair = wall = RestitutionTable.of(c.restitution_table)
+        scales = speed_scales(chain, "scene")
+    return {"restitution_law": c.restitution, "omega_tables": omega_tables(pair, wall), "speed_scales": scales,
+            "restitution_sources": (pair.source, wall.source)}
 
 
 def _static_state(chain: Chain, exponent: float, force_kN: float):

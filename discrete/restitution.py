@@ -27,7 +27,8 @@ which is the seed's φ_new when the turn sits half-way (θ = ½). The same
 formula covers the reverse switch (unloading → reloading).
 
 A contact's history is (δ_{m−1}, δ_{m−2}, φ_{m−1}): rows :data:`H_PREV`,
-:data:`H_PREV2`, :data:`H_FACTOR` of a (3, contacts) array; an open contact
+:data:`H_PREV2`, :data:`H_FACTOR` of a (3, contacts) array (with a velocity-dependent ω also
+its own 1 − ω and largest approach speed, :data:`H_KEEP`, :data:`H_VMAX`: contact_law.py); an open contact
 has δ = 0 stored, and a switch right after closing (δ_{m−2} = 0) is not
 corrected (F ≈ 0 there).
 """
@@ -36,8 +37,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-#: Rows of the per-contact history.
-H_PREV, H_PREV2, H_FACTOR = 0, 1, 2
+#: Rows of the per-contact history (H_KEEP, H_VMAX only with ω(v): contact_law.variable_contact).
+H_PREV, H_PREV2, H_FACTOR, H_KEEP, H_VMAX = 0, 1, 2, 3, 4
 
 
 @numba.njit(inline="always")
@@ -69,8 +70,11 @@ def located_factor(overlap: float, previous: float, previous2: float, old: float
     return factor, new
 
 
-def new_history(contacts: int) -> np.ndarray:
-    """History for ``contacts`` contacts, all open and loading: (3, contacts)."""
-    history = np.zeros((3, contacts))
+def new_history(contacts: int, *, variable: bool = False) -> np.ndarray:
+    """History for ``contacts`` contacts, all open and loading: (3, contacts); (5, contacts) with ω(v)
+    (keep = 1 and no approach speed yet)."""
+    history = np.zeros((5 if variable else 3, contacts))
     history[H_FACTOR] = 1.0
+    if variable:
+        history[H_KEEP] = 1.0
     return history

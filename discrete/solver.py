@@ -96,6 +96,7 @@ def kernel_spec(problem: ChainProblem, series=()) -> K.KernelSpec:
         preload=problem.preload_kN > 0.0,
         damping=problem.damping,
         watch_gaps=problem.watch_gaps,
+        variable=problem.variable,
     )
 
 
@@ -121,10 +122,11 @@ class KernelState:
         self.k_head = n_exp * chain.wall_strength("head")
         self.k_tail = n_exp * chain.wall_strength("tail")
         self.inv_mass = 1.0 / chain.masses_mg
-        self.previous = new_history(grains + 1)
+        self.previous = new_history(grains + 1, variable=problem.variable)
         self.keep = 1.0 - problem.restitution
         self.features = K.feature_arrays(grains, tail_offset_mm=problem.tail_offset_mm, damping=problem.dashpots,
-                                         gaps_mm=gaps.thresholds_mm(chain) if problem.watch_gaps else None)
+                                         gaps_mm=gaps.thresholds_mm(chain) if problem.watch_gaps else None,
+                                         speed_scales=problem.speed_scales, omega_tables=problem.omega_tables)
         self.forces = np.zeros(grains + 1)
         self.ke_in = problem.ke_in_J
         self.events = np.zeros(K.EV_SIZE)
@@ -311,6 +313,8 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
                         "the first peaks")
     if problem.preload_kN > 0.0:
         details["preload_kN"] = problem.preload_kN
+    if problem.variable:
+        details["restitution"] = restitution_details(problem)
     if events[K.EV_GAP_FOUND] > 0.0:  # the first peaks may not have come: that is not the warning to give
         stopped = gap_stop(problem, events)
         warnings = [stopped["message"]]
@@ -325,6 +329,12 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
         failure.run = run
         raise failure
     return run
+
+
+def restitution_details(problem: ChainProblem) -> dict:
+    """What an ω(v) run read: the law and its two tables' sources (grain–grain, grain–wall)."""
+    return {"law": problem.restitution_law, "sphere_sphere": problem.restitution_sources[0],
+            "sphere_wall": problem.restitution_sources[1]}
 
 
 def gap_stop(problem: ChainProblem, events, *, t_us: float | None = None) -> dict:

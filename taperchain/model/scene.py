@@ -70,6 +70,9 @@ def key(default, doc: str, *, choices=(), low=None, high=None, low_open=False, h
     return field(default=default, metadata={"spec": spec})
 
 
+#: The non-numeric values of contact.restitution (a number is a constant ω).
+RESTITUTION_LAWS = ("fem-calibrated", "table")
+
 SERIES_DISCRETE = ("head_velocity", "positions", "velocities", "kinetic_energy", "contact_forces", "energy")
 SERIES_FEM = ("head_velocity", "velocities", "kinetic_energy", "contact_forces", "energy", "fields")
 SERIES = tuple(dict.fromkeys(SERIES_DISCRETE + SERIES_FEM))
@@ -153,8 +156,19 @@ class WallsKeys:
 class ContactKeys:
     exponent: float = key(2.5, "n of the overlap potential a·δⁿ (2.5 = Hertz)", low=1.0, high=20.0, low_open=True,
                           solvers=DISCRETE)
-    restitution: float = key(0.0, "Walton–Braun ω: unloading force is (1 − ω)·loading", low=0.0, high=1.0,
-                             high_open=True, solvers=DISCRETE)
+    restitution: float | str = key(0.0, "Walton–Braun ω: unloading force is (1 − ω)·loading, e = √(1 − ω); a "
+                                   "number (constant ω), \"fem-calibrated\" (ω(v) from the FEM's measured e(v), "
+                                   "taperchain/model/calibration/) or \"table\" (ω(v) from "
+                                   "contact.restitution_table); ω(v) is fixed per contact when it starts unloading, "
+                                   "from its largest approach speed since it closed (docs/discrete_features.md)",
+                                   choices=RESTITUTION_LAWS, low=0.0, high=1.0, high_open=True, solvers=DISCRETE)
+    restitution_table: tuple[tuple[float, float], ...] | None = key(
+        None, 'contact.restitution = "table" only: [[v_m_s, e], ...], the restitution e at relative normal '
+        "impact speeds v (≥ 2 points, v > 0 increasing, 0 < e ≤ 1); ω = 1 − e², linear in ln v between the "
+        "points, the end values beyond them", solvers=DISCRETE, default_doc="—")
+    calibration_hardening: str = key("johnson-cook", 'contact.restitution = "fem-calibrated" only: which FEM '
+                                     "tables, <material>_<pair>_<hardening>.csv", choices=("johnson-cook", "linear"),
+                                     solvers=DISCRETE)
     unloading_switch: str = key("located", "where the ω jump happens: located (turn of δ found between steps, "
                                 "2nd order) or seed (first step after the turn, Appendix A, 1st order)",
                                 choices=("located", "seed"), solvers=DISCRETE)
@@ -168,6 +182,11 @@ class ContactKeys:
     dashpot_kg_s: float | None = key(None, 'linear dashpot coefficient γ, kg/s = mg/µs (contact.damping = '
                                      '"linear" only)', low=0.0, low_open=True, solvers=DISCRETE,
                                      default_doc="—")
+
+    @property
+    def lossy(self) -> bool:
+        """Walton–Braun losses: a constant ω > 0, or an ω(v) law ("fem-calibrated", "table")."""
+        return isinstance(self.restitution, str) or self.restitution > 0.0
 
 
 @dataclass(frozen=True)
@@ -317,6 +336,21 @@ def coerce(path: str, value):
     if spec.auto and value == "auto":
         return None
     base = kind.replace(" | None", "")
+    if base == "float | str":   # a number in range, or one of the choices
+        if isinstance(value, str):
+            if value not in spec.choices:
+                fail(f"must be a number or one of: {', '.join(spec.choices)}{_suggest(value, spec.choices)}")
+            return value
+        if not _is_number(value) or not math.isfinite(value):
+            fail(f"must be a number or one of: {', '.join(spec.choices)}")
+        value = float(value)
+        if not _in_bounds(value, spec.bounds):
+            fail(_bounds_message(spec.bounds))
+        return value
+    if base == "tuple[tuple[float, float], ...]":
+        from .restitution import check_points
+
+        return check_points(value, path)
     if base == "int":
         if isinstance(value, float) and value.is_integer():
             value = int(value)
@@ -440,7 +474,7 @@ class Scene:
 
 
 def _toml_value(value):
-    return list(value) if isinstance(value, tuple) else value
+    return [_toml_value(v) for v in value] if isinstance(value, tuple) else value
 
 
 def _set_path(raw: dict, path: str, value):
@@ -485,7 +519,7 @@ def build_scene(raw: dict, *, source: str = "<default>") -> Scene:
 
 
 def not_applicable(scene: Scene) -> set[str]:
-    """Keys that mean nothing for this scene's chain (and may not be set)."""
+    """Keys that mean nothing for this scene's chain or restitution law (and may not be set)."""
     kind = scene.chain.kind
     skip = set()
     if kind != "decorated":
@@ -494,6 +528,10 @@ def not_applicable(scene: Scene) -> set[str]:
         skip |= {"chain.taper", "chain.head_radius_mm", "impact.end"}
     else:
         skip.add("chain.radii_mm")
+    if scene.contact.restitution != "table":
+        skip.add("contact.restitution_table")
+    if scene.contact.restitution != "fem-calibrated":
+        skip.add("contact.calibration_hardening")
     return skip
 
 
@@ -552,6 +590,16 @@ def _check_walls_and_contact(scene: Scene) -> None:
         for path, kind in (("walls.head", w.head), ("walls.tail", w.tail)):
             if kind == "none":
                 raise SceneError("walls.preload_kN", f'needs both walls to press the chain between ({path} is "none")')
+    c = scene.contact
+    if c.restitution == "table" and c.restitution_table is None:
+        raise SceneError("contact.restitution_table", 'required with contact.restitution = "table": '
+                                                      "[[v_m_s, e], ...]")
+    if c.restitution != "table" and c.restitution_table is not None:
+        raise SceneError("contact.restitution_table", f'only for contact.restitution = "table" '
+                                                      f"(it is {c.restitution!r})")
+    if c.restitution != "fem-calibrated" and "contact.calibration_hardening" in scene.explicit:
+        raise SceneError("contact.calibration_hardening", f'only for contact.restitution = "fem-calibrated" '
+                                                          f"(it is {c.restitution!r})")
     damping = scene.contact.damping
     for kind, path in DAMPING_COEFFICIENT.items():
         given = scene.get(path) is not None

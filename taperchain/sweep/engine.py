@@ -171,6 +171,8 @@ def run_sweep(base, axes: list[tuple[str, list]], out_path: str | Path, *, worke
             "cwd": os.getcwd(), "versions": versions(), "points": len(plan.scenes), "columns": plan.columns[:-1],
             "axes": [{"key": k, "values": v} for k, v in axes], "seed_materials": seed_materials,
             "base_scene": plan.base.to_dict(), "base_source": plan.base.source, "complete": False}
+    if plan.calibration:   # the FEM e(v) tables read (contact.restitution = "fem-calibrated")
+        meta["calibration"] = list(plan.calibration)
     try:
         atomic_write_text(sidecar, json.dumps(meta, indent=1, default=str) + "\n")
     except OSError as exc:

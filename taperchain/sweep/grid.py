@@ -24,7 +24,8 @@ def _clean(x: float) -> float:
 def _kind(key: str) -> str:
     spec_of(key)  # the scene's message for an unknown key
     section, _, name = key.partition(".")
-    return specs(section)[name][1].replace(" | None", "")
+    # a number or a named law (contact.restitution: ω, "fem-calibrated", "table"): its ranges are numeric
+    return specs(section)[name][1].replace(" | None", "").replace("float | str", "float")
 
 
 def parse_axis(text: str) -> tuple[str, list]:

@@ -12,9 +12,11 @@ import itertools
 import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 from taperchain import solvers
 from taperchain.errors import SceneError
+from taperchain.model.restitution import PAIRS, calibration_file
 from taperchain.model.scene import Scene, spec_of
 
 #: Scene keys every table carries (grid axes come first, then these — only those the solver uses — then any
@@ -43,6 +45,7 @@ class Plan:
     scenes: list
     columns: list
     sweep_id: str
+    calibration: tuple = ()
 
     @property
     def scene_columns(self) -> list[str]:
@@ -72,6 +75,11 @@ def plan_sweep(base: Scene, axes: list[tuple[str, list]], *, seed_materials: boo
     """Build and check the scene of every grid point (SceneError on the first bad one)."""
     if seed_materials and any(key == "chain.material" for key, _ in axes):
         raise SceneError("chain.material", "is a grid axis: drop it or drop --seed-materials")
+    restitutions = [v for k, values in axes if k == "contact.restitution" for v in values] or [base.contact.restitution]
+    laws = sorted({v for v in restitutions if isinstance(v, str)})
+    if seed_materials and laws:
+        raise SceneError("contact.restitution", f"{laws[0]!r} is a velocity-dependent ω of the scene's own material: "
+                                                "drop --seed-materials (it picks SiC for every lossy point)")
     if seed_materials and "chain.material" in base.explicit:
         raise SceneError("chain.material", "is set by the scene: --seed-materials picks it "
                                            "(Ti6Al4V for ω = 0, SiC otherwise)")
@@ -91,10 +99,23 @@ def plan_sweep(base: Scene, axes: list[tuple[str, list]], *, seed_materials: boo
         scenes.append(scene)
     kind = base.solver.kind
     carried = [k for k in TABLE_KEYS if k not in keys and kind in spec_of(k).solvers]
+    # an ω(v) law: the table says which (the FEM tables' hardening; a scene table is set, so carried below)
+    if "fem-calibrated" in laws and "contact.calibration_hardening" not in keys:
+        carried.append("contact.calibration_hardening")
     # and whatever else the base scene sets (a preload, a dashpot, material constants ...): the table says it
     carried += [k for k in sorted(base.explicit) if k not in keys and k not in carried and k != "solver.kind"]
     columns = ["point"] + keys + carried + list(OBSERVABLES) + ["crc32"]
-    identity = json.dumps({"format": FORMAT, "base": base.to_dict(), "axes": axes,
-                           "seed_materials": seed_materials}, sort_keys=True, default=str)
+    calibration = calibration_record(scenes)
+    identity = {"format": FORMAT, "base": base.to_dict(), "axes": axes, "seed_materials": seed_materials}
+    if calibration:   # a sweep on FEM tables that have changed since is another sweep
+        identity["calibration"] = calibration
+    identity = json.dumps(identity, sort_keys=True, default=str)
     sweep_id = hashlib.sha256(identity.encode()).hexdigest()[:16]
-    return Plan(base, axes, seed_materials, scenes, columns, sweep_id)
+    return Plan(base, axes, seed_materials, scenes, columns, sweep_id, calibration)
+
+
+def calibration_record(scenes) -> tuple:
+    """The FEM e(v) tables the points read (contact.restitution = "fem-calibrated"): path and SHA-256 of each."""
+    paths = sorted({str(calibration_file(s.chain.material, pair, s.contact.calibration_hardening))
+                    for s in scenes if s.contact.restitution == "fem-calibrated" for pair in PAIRS})
+    return tuple({"path": p, "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for p in paths)

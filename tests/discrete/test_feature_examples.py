@@ -62,3 +62,25 @@ def test_demo_gap_closure(tmp_path):
     fs = np.array([0.05, 0.1])
     demo.visualize({(21, 0.1): (fs, demo.speed_curve(21, 0.1, fs))}, {(21, 0.1): f_c}, str(tmp_path / "g.png"))
     assert (tmp_path / "g.png").stat().st_size > 10_000
+
+
+def test_demo_restitution_table(tmp_path, monkeypatch):
+    import taperchain.model.restitution as R
+    from discrete.problem import problem_of
+
+    demo = load("demo_restitution_table")
+    monkeypatch.setattr(R, "CALIBRATION_DIR", R.CALIBRATION_DIR)   # use_tables sets it: restored after the test
+    tables = demo.use_tables(demo.STAND_INS)
+    try:
+        sim = demo.measured([2.0, 20.0])
+        # the text's claim: every simulated collision within 1e-6 of its table (tolerance 1e-5)
+        assert np.abs(sim["pair"] - tables["sphere_sphere"].e_at(sim["v"])).max() < 1e-5
+        assert np.abs(sim["wall"] - tables["sphere_wall"].e_at(sim["v"])).max() < 1e-5
+        run = demo.chain([3.0, 30.0])
+        # a plastic chain passes less the harder it is hit; an elastic one the same at every speed
+        assert run["calibrated"][1] < run["calibrated"][0] < run["elastic"][0]
+        assert run["elastic"][0] == pytest.approx(run["elastic"][1], rel=1e-6)
+        demo.visualize(tables, sim, run, str(tmp_path / "r.png"), label="stand-in")
+        assert (tmp_path / "r.png").stat().st_size > 10_000
+    finally:
+        problem_of.cache_clear()
