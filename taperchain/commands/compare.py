@@ -6,9 +6,11 @@
 With a SCENE both solvers run the same chain, impact and walls (the scene's
 own keys; each solver's numerical keys — ``mesh.*``, ``fem.*`` for the FEM,
 the discrete step and integrator keys — are given only to the solver they
-belong to). A physical key that only one solver models (``effects.*`` for the
-FEM; restitution, damping, the exponent, preload for the discrete chain) makes
-the other refuse: the comparison is then refused before anything runs, in one
+belong to). An elastic-plastic scene (``effects.plasticity``) runs on the
+discrete side with ``contact.restitution = "fem-calibrated"``, the FEM's
+measured restitution e(v) of that hardening law. Any other physical key that only
+one solver models (heating, EOS, finite strain for the FEM; restitution,
+damping, the exponent, preload for the discrete chain) makes the other refuse: the comparison is then refused before anything runs, in one
 line naming the solver, the key and why (exit 2). The runs go into
 ``DIR/discrete`` and ``DIR/fem`` and the report beside them
 (comparisons/report.py: ``report.html``, ``report.md``, ``report.json``).
@@ -147,11 +149,33 @@ def _compare_folders(args) -> int:
 
 def scene_for(base, kind: str, *, fields: bool = False):
     """The scene as ``kind`` runs it: solver.kind set, the other solver's numerical keys dropped, the
-    report's series recorded. Physical keys the solver does not model stay (and make it refuse)."""
+    report's series recorded. Physical keys the solver does not model stay (and make it refuse),
+    except J2 plasticity, which the discrete chain meets with its FEM-calibrated restitution
+    (:func:`plastic_counterpart`)."""
     drop = {k: None for k in base.keys_not_for(kind)
             if k.split(".")[0] in NUMERICAL_SECTIONS or k in NUMERICAL_KEYS}
     series = list(REPORT_SERIES[kind]) + (["fields"] if fields and kind == "fem" else [])
-    return base.replace(**drop, **{"solver.kind": kind, "outputs.series": series})
+    scene = base.replace(**drop, **{"solver.kind": kind, "outputs.series": series})
+    return plastic_counterpart(scene) if kind == "discrete" else scene
+
+
+#: The effects the discrete counterpart of an elastic-plastic scene leaves to its calibrated restitution.
+PLASTIC_EFFECTS = ("effects.plasticity", "effects.rate")
+
+
+def plastic_counterpart(scene):
+    """An elastic-plastic scene as the discrete chain models it: ``contact.restitution =
+    "fem-calibrated"`` with the scene's hardening (the FEM's measured e(v) through Walton–Braun,
+    docs/discrete_features.md) in place of ``effects.plasticity``/``effects.rate``; unchanged when
+    the scene is elastic. The rate term has no table of its own: the Johnson–Cook table is
+    rate-free (the rate raises the FEM's e by 1–3 % below 30 m/s, docs/plasticity.md). A scene with
+    other FEM-only effects (heating, EOS, finite strain) is left as it is, to be refused by name."""
+    hardening = scene.effects.plasticity
+    others = [k for k in scene.keys_not_for("discrete") if k.startswith("effects.") and k not in PLASTIC_EFFECTS]
+    if hardening == "none" or others:  # heating, EOS, finite strain: no counterpart, the chain refuses them
+        return scene
+    return scene.replace(**{k: None for k in PLASTIC_EFFECTS if k in scene.explicit},
+                         **{"contact.restitution": "fem-calibrated", "contact.calibration_hardening": hardening})
 
 
 def compare_scene(args) -> int:

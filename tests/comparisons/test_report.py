@@ -143,11 +143,23 @@ def test_the_html_page_stands_alone(report):
 
 def test_compare_scene_names_the_solver_that_refuses(tmp_path, capsys):
     out = tmp_path / "c"
-    assert main(["compare", str(ROOT / "scenes" / "compare" / "plastic_50.toml"), "--out", str(out)]) == 2
+    assert main(["compare", str(ROOT / "scenes" / "compare" / "copper_500.toml"), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
-    assert "the discrete solver refuses effects.plasticity" in err[0] and "not modelled" in err[0]
+    assert "the discrete solver refuses effects." in err[0] and "not modelled" in err[0]
+    assert "the fem solver refuses effects.finite_strain" in err[0]
     assert not out.exists()
+
+
+def test_an_elastic_plastic_scene_meets_the_fem_calibrated_discrete_chain():
+    from taperchain.commands.compare import scene_for
+    from taperchain.model.scene import load_scene
+
+    base = load_scene(ROOT / "scenes" / "compare" / "plastic_50.toml")
+    discrete, fem = scene_for(base, "discrete"), scene_for(base, "fem")
+    assert (discrete.contact.restitution, discrete.contact.calibration_hardening) == ("fem-calibrated", "johnson-cook")
+    assert discrete.effects.plasticity == "none" and not discrete.keys_not_for("discrete")
+    assert (fem.effects.plasticity, fem.effects.rate, fem.contact.restitution) == ("johnson-cook", True, 0.0)
 
 
 def test_comparison_scenes_load():
