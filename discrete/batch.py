@@ -208,33 +208,21 @@ _C, _OFF = np.uint64(F_C * W), np.uint64(F_OFF * W)
 _VMAX, _INVH, _SCALE = np.uint64(F_VMAX * W), np.uint64(F_INVH * W), np.uint64(F_SCALE * W)
 _HS = tuple(np.uint64((F_HS + 3 * j) * W) for j in range(3))
 _ROW = np.uint64(FIELDS * W)
-#: The ``tables`` argument of a kernel without ω(v) (never read).
+#: ω(v) tables for a kernel's warm-up (never read: nothing turns).
 NO_TABLES = np.zeros((4, 1))
 _ONE = np.uint64(W)
 
 
 @numba.njit(inline="always")
-def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, rate, variable):
+def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, rate):
     """Force of the contact stored in row ``r`` at overlap d: the shared law (contact_law.py).
 
     Its restitution history lives in the row's P (both switches), P2 and PHI
     (the located switch) slots (restitution.py); ``correct`` applies the located
     switch's turn correction (False where no lane turns). Damped: its dashpot
-    in the C slot, ``rate`` = δ̇. With ω(v) (``variable``): the contact's own
-    1 − ω in KEEP (read by :func:`_read_turns` where it turns), its largest
-    approach speed in VMAX, 1/dt in INVH and its speed scale in SCALE.
+    in the C slot, ``rate`` = δ̇.
     """
     p1 = S[r + _P + l]
-    if variable:   # a turning contact's ω_c has been read (_read_turns)
-        f, dd, new, _, kept, vmax = variable_contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l],
-                                                     S[r + _KEEP + l], S[r + _VMAX + l], S[r + _INVH + l],
-                                                     S[r + _SCALE + l], form, m_exp, floor, correct)
-        S[r + _P2 + l] = p1
-        S[r + _PHI + l] = new
-        S[r + _P + l] = dd
-        S[r + _KEEP + l] = kept
-        S[r + _VMAX + l] = vmax
-        return f
     c = S[r + _C + l] if damping != NO_DAMPING else 0.0
     f, dd, new, _ = contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l],
                             form, m_exp, floor, lossy, correct, damping, c, rate)
@@ -244,26 +232,6 @@ def _contact(S, r, d, l, form, m_exp, lossy, located, correct, floor, damping, r
             S[r + _PHI + l] = new
         S[r + _P + l] = dd
     return f
-
-
-@numba.njit(inline="always")
-def _read_turns(S, r, tables, row, floor, width):
-    """ω(v): keep = 1 − ω(v_c), v_c → −v_c in every lane where row r's contact turns now (contact_law.turns).
-
-    The contact's overlap is in the row's D slot; its table is ``tables[row]``, ``tables[row + 1]``.
-    A branch-free count first: the table is read only where a lane turns (a read inside the force
-    loop made it ~17× slower).
-    """
-    count = 0
-    for lane in range(width):
-        l = np.uint64(lane)
-        count += turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor)
-    if count:
-        for lane in range(width):
-            l = np.uint64(lane)
-            if turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor):
-                S[r + _KEEP + l] = 1.0 - table_omega(S[r + _VMAX + l], tables, row)
-                S[r + _VMAX + l] = -S[r + _VMAX + l]
 
 
 @numba.njit(inline="always")
@@ -303,26 +271,25 @@ def _initial_forces(S, base, n, form, m_exp, floor, damping, width):
     for lane in range(width):
         l = np.uint64(lane)
         S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, False, False, False, floor, damping,
-                                  -S[r + _V + l], False)
+                                  -S[r + _V + l])
     for i in range(n - 1):
         q = r + _ROW
         for lane in range(width):
             l = np.uint64(lane)
             f = _contact(S, r, S[r + _U + l] - S[q + _U + l], l, form, m_exp, False, False, False, floor, damping,
-                         S[r + _V + l] - S[q + _V + l], False)
+                         S[r + _V + l] - S[q + _V + l])
             S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
             S[q + _FL + l] = f
         r = q
     for lane in range(width):
         l = np.uint64(lane)
         f = _contact(S, r, S[r + _U + l] + S[base + _OFF + l], l, form, m_exp, False, False, False, floor, damping,
-                     S[r + _V + l], False)
+                     S[r + _V + l])
         S[r + _A + l] = (S[r + _FL + l] - f) * S[r + _M + l]
 
 
 @numba.njit(inline="always")
-def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, width, damping, preload, variable,
-                 tables):
+def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, width, damping, preload):
     """One Verlet (sub)step of the W chains of the block at ``S[base:]``.
 
     Per row i: drift row i+1 (u += s·v + s²/2·a, v += s/2·a), the force f of
@@ -332,8 +299,7 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
     skipped. ``hs`` is the slot of the sub-step's factors. Returns the new
     front: one row further once the force reaches the first resting row.
     Damped (``damping``): each contact's rate from the predicted velocities
-    (:func:`_predicted`); ``preload``: the tail wall's overlap is u + Δ;
-    ``variable``: ω(v) from ``tables`` (4, K) (pair ln v, ω; wall ln v, ω).
+    (:func:`_predicted`); ``preload``: the tail wall's overlap is u + Δ.
     """
     hh = hs + _ONE
     hk = hs + _ONE + _ONE
@@ -345,21 +311,12 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
         a0 = S[r + _A + l]
         S[r + _U + l] += S[r + hs + l] * S[r + _V + l] + S[r + hh + l] * a0
         S[r + _V + l] += S[r + hk + l] * a0
-        if variable:   # the force after the head wall's ω_c is read
-            S[p + _D + l] = -S[r + _U + l]
-        else:
-            rate = -_predicted(S, r, l, hk) if damped else 0.0
-            S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor,
-                                      damping, rate, False)
-    if variable:
-        _read_turns(S, p, tables, 2, floor, width)
-        for lane in range(width):
-            l = np.uint64(lane)
-            S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor,
-                                      NO_DAMPING, 0.0, True)
+        rate = -_predicted(S, r, l, hk) if damped else 0.0
+        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, form, m_exp, lossy, located, located, floor, damping,
+                                  rate)
     for i in range(front):
         q = r + _ROW
-        if located or variable:
+        if located:
             # two passes: the overlaps first, so that the located switch's
             # division is paid only in the rare rows where a contact turns
             fixes = 0
@@ -370,47 +327,49 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
                 dd = d if d > floor else 0.0
                 S[r + _D + l] = dd
                 p1 = S[r + _P + l]
-                if variable:   # a branch change (this contact's ω is fixed only at its turn: contact_law.py)
-                    fixes += ((dd > p1) != (S[r + _PHI + l] == 1.0)) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
-                else:
-                    fixes += may_turn(seed_factor(dd, p1, S[r + _KEEP + l]), S[r + _PHI + l], p1, S[r + _P2 + l])
-            if variable:
-                _read_turns(S, r, tables, 0, floor, width)
+                fixes += may_turn(seed_factor(dd, p1, S[r + _KEEP + l]), S[r + _PHI + l], p1, S[r + _P2 + l])
             if fixes:
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, located, located,
-                                                   floor, NO_DAMPING, 0.0, variable))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, True, floor,
+                                                   NO_DAMPING, 0.0))
             else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, located, False,
-                                                   floor, NO_DAMPING, 0.0, variable))
+                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, form, m_exp, lossy, True, False, floor,
+                                                   NO_DAMPING, 0.0))
             r = q
             continue
         for lane in range(width):
             l = np.uint64(lane)
             u1 = _drift(S, q, r, l, hs, hh, hk)
             rate = _predicted(S, r, l, hk) - _predicted(S, q, l, hk) if damped else 0.0
-            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor, damping, rate,
-                         False)
+            f = _contact(S, r, S[r + _U + l] - u1, l, form, m_exp, lossy, located, located, floor, damping, rate)
             _kick(S, r, q, l, hk, f)
         r = q
     if front == n - 1:
-        if variable:   # the tail wall's ω_c (never preloaded)
-            for lane in range(width):
-                l = np.uint64(lane)
-                S[r + _D + l] = S[r + _U + l]
-            _read_turns(S, r, tables, 2, floor, width)
         for lane in range(width):
             l = np.uint64(lane)
             rate = _predicted(S, r, l, hk) if damped else 0.0
             d = S[r + _U + l] + S[base + _OFF + l] if preload else S[r + _U + l]
-            f = _contact(S, r, d, l, form, m_exp, lossy, located, located, floor, damping, rate, variable)
-            acc = (S[r + _FL + l] - f) * S[r + _M + l]
-            S[r + _A + l] = acc
-            S[r + _V + l] += S[r + hk + l] * acc
+            f = _contact(S, r, d, l, form, m_exp, lossy, located, located, floor, damping, rate)
+            _last_kick(S, r, l, hk, f)
         return front
+    return _advance_front(S, r, hk, front, width)
+
+
+@numba.njit(inline="always")
+def _last_kick(S, r, l, hk, f):
+    """The tail row ``r``: a = (F_left − f)/m with f its tail-wall force, second half kick."""
+    acc = (S[r + _FL + l] - f) * S[r + _M + l]
+    S[r + _A + l] = acc
+    S[r + _V + l] += S[r + hk + l] * acc
+
+
+@numba.njit(inline="always")
+def _advance_front(S, r, hk, front, width):
+    """Front row ``r`` short of the tail: its kick from the force on its head side alone; the new front,
+    one row further if that force reached it in some lane."""
     moved = 0
     for lane in range(width):
         l = np.uint64(lane)
@@ -419,6 +378,101 @@ def _sweep_block(S, base, n, hs, front, form, m_exp, lossy, located, floor, widt
         S[r + _V + l] += S[r + hk + l] * acc
         moved += acc != 0.0
     return front + 1 if moved else front
+
+
+# ω(v) (contact.restitution = "fem-calibrated" | "table"): compiled only into the kernels built with
+# ``variable`` (build_batch_kernel), so that the others compile exactly the functions above. The
+# scenes that reach them are lossy, undamped, not preloaded and Verlet (problem.check).
+
+@numba.njit(inline="always")
+def _contact_variable(S, r, d, l, form, m_exp, correct, floor):
+    """:func:`_contact` with ω(v) (contact_law.variable_contact): the contact's own 1 − ω in KEEP (read by
+    :func:`_read_turns` where it turns), its largest approach speed in VMAX, 1/dt in INVH and its speed
+    scale in SCALE; the history in P, P2, PHI as the located switch keeps it (both switches)."""
+    p1 = S[r + _P + l]
+    f, dd, new, _, kept, vmax = variable_contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l],
+                                                 S[r + _KEEP + l], S[r + _VMAX + l], S[r + _INVH + l],
+                                                 S[r + _SCALE + l], form, m_exp, floor, correct)
+    S[r + _P2 + l] = p1
+    S[r + _PHI + l] = new
+    S[r + _P + l] = dd
+    S[r + _KEEP + l] = kept
+    S[r + _VMAX + l] = vmax
+    return f
+
+
+@numba.njit(inline="always")
+def _read_turns(S, r, tables, row, floor, width):
+    """ω(v): keep = 1 − ω(v_c), v_c → −v_c in every lane where row r's contact turns now (contact_law.turns).
+
+    The contact's overlap is in the row's D slot; its table is ``tables[row]``, ``tables[row + 1]``.
+    A branch-free count first: the table is read only where a lane turns (a read inside the force
+    loop made it ~17× slower).
+    """
+    count = 0
+    for lane in range(width):
+        l = np.uint64(lane)
+        count += turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor)
+    if count:
+        for lane in range(width):
+            l = np.uint64(lane)
+            if turns(S[r + _D + l], S[r + _P + l], S[r + _PHI + l], S[r + _VMAX + l], floor):
+                S[r + _KEEP + l] = 1.0 - table_omega(S[r + _VMAX + l], tables, row)
+                S[r + _VMAX + l] = -S[r + _VMAX + l]
+
+
+@numba.njit(inline="always")
+def _sweep_block_variable(S, base, n, hs, front, form, m_exp, located, floor, width, tables):
+    """:func:`_sweep_block` (Verlet, lossy, undamped, no preload) with ω(v) from ``tables`` (4, K):
+    pair ln v, ω; wall ln v, ω.
+
+    Every contact's ω_c is read (:func:`_read_turns`) after its overlap and before its force, so each
+    row takes the two passes of the located switch, whichever the switch: its overlaps first (in D),
+    then the force, with the turn correction only in rows where a lane's branch changes (``located``).
+    """
+    hh = hs + _ONE
+    hk = hs + _ONE + _ONE
+    p = base              # parameter row: the head wall
+    r = base + _ROW       # row 0
+    for lane in range(width):
+        l = np.uint64(lane)
+        S[p + _D + l] = -_drift(S, r, r, l, hs, hh, hk)
+    _read_turns(S, p, tables, 2, floor, width)
+    for lane in range(width):
+        l = np.uint64(lane)
+        S[r + _FL + l] = _contact_variable(S, p, -S[r + _U + l], l, form, m_exp, located, floor)
+    for i in range(front):
+        q = r + _ROW
+        fixes = 0
+        for lane in range(width):
+            l = np.uint64(lane)
+            u1 = _drift(S, q, r, l, hs, hh, hk)
+            d = S[r + _U + l] - u1
+            dd = d if d > floor else 0.0
+            S[r + _D + l] = dd
+            p1 = S[r + _P + l]
+            # a branch change (this contact's ω is fixed only at its turn: contact_law.py)
+            fixes += ((dd > p1) != (S[r + _PHI + l] == 1.0)) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
+        _read_turns(S, r, tables, 0, floor, width)
+        if fixes:
+            for lane in range(width):
+                l = np.uint64(lane)
+                _kick(S, r, q, l, hk, _contact_variable(S, r, S[r + _D + l], l, form, m_exp, located, floor))
+        else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
+            for lane in range(width):
+                l = np.uint64(lane)
+                _kick(S, r, q, l, hk, _contact_variable(S, r, S[r + _D + l], l, form, m_exp, False, floor))
+        r = q
+    if front == n - 1:   # the tail wall's ω_c, then its force
+        for lane in range(width):
+            l = np.uint64(lane)
+            S[r + _D + l] = S[r + _U + l]
+        _read_turns(S, r, tables, 2, floor, width)
+        for lane in range(width):
+            l = np.uint64(lane)
+            _last_kick(S, r, l, hk, _contact_variable(S, r, S[r + _U + l], l, form, m_exp, located, floor))
+        return front
+    return _advance_front(S, r, hk, front, width)
 
 
 @numba.njit(inline="always")
@@ -492,12 +546,18 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
                        preload: bool = False, variable: bool = False):
     """Compile (or load from numba's cache) the block integrator for one group.
 
-    The returned ``integrate(S, E, tail_wall, n, rows_swept, W, tables)`` runs every
+    The returned ``integrate(S, E, tail_wall, n, rows_swept, W[, tables])`` runs every
     block of ``S`` (blocks × (1 + n) × FIELDS × W, flattened) until all
     its lanes have found their peaks or reached their step limit; per-lane
     results land in ``E`` (blocks × EVENTS × W), lane-rows swept per block in
-    ``rows_swept``; ``tables`` (4, K) the group's ω(v) tables (:data:`NO_TABLES` without).
+    ``rows_swept``. With ω(v) (``variable``) ``tables`` (4, K) are the group's
+    ω(v) tables; ``variable`` is a compile-time constant, so the other kernels
+    compile only :func:`_sweep_block` (an inlined run-time flag compiled both
+    laws into every kernel, and took numba many times longer).
     """
+    if variable and (integrator != "verlet" or damping != "none" or preload):
+        raise ValueError("ω(v) is compiled only for the lossy, undamped, unpreloaded Verlet kernel "
+                         "(problem.check refuses the other combinations)")
     form, m_exp, floor = law_form(exponent), exponent - 1.0, open_below(exponent)
     located = lossy and switch == "located"
     n_sub = 1 if integrator == "verlet" else 3
@@ -505,7 +565,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     kind = DAMPING[damping]
 
     @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
-    def integrate(S, E, tail_wall, n, rows_swept, width, tables):
+    def integrate(S, E, tail_wall, n, rows_swept, width, tables=None):
         size = np.uint64((1 + n) * FIELDS * W)
         for b in range(E.shape[0]):
             base = np.uint64(b) * size
@@ -529,13 +589,16 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
             while active > 0:
                 step += 1
                 rows += (front + 1) * n_sub
-                front = _sweep_block(S, base, n, hs0, front, form, m_exp, lossy, located, floor, width, kind,
-                                     preload, variable, tables)
+                if variable:   # a compile-time constant: only one of the two sweeps is compiled in
+                    front = _sweep_block_variable(S, base, n, hs0, front, form, m_exp, located, floor, width, tables)
+                else:
+                    front = _sweep_block(S, base, n, hs0, front, form, m_exp, lossy, located, floor, width, kind,
+                                         preload)
                 if n_sub == 3:
                     front = _sweep_block(S, base, n, hs1, front, form, m_exp, lossy, located, floor, width, kind,
-                                         preload, variable, tables)
+                                         preload)
                     front = _sweep_block(S, base, n, hs2, front, form, m_exp, lossy, located, floor, width, kind,
-                                         preload, variable, tables)
+                                         preload)
                 if front == n - 1:
                     active -= _watch_tail(S, t, Eb, step, twb, base, preload)
                 elif step >= Eb[_LIMIT].min():
@@ -636,7 +699,7 @@ def _run_group(setups: list[ChainSetup]) -> tuple[list[ChainOutcome], BatchTimin
     S, E, tail_wall = _pack(setups)
     rows_swept = np.zeros(E.shape[0], dtype=np.int64)
     start = time.perf_counter()
-    integrate(S, E, tail_wall, n, rows_swept, W, _tables(first))
+    integrate(S, E, tail_wall, n, rows_swept, W, *_tables(first))
     kernel_s = time.perf_counter() - start
     ev = E.transpose(0, 2, 1).reshape(-1, EVENTS)
     outcomes = []
@@ -650,21 +713,22 @@ def _run_group(setups: list[ChainSetup]) -> tuple[list[ChainOutcome], BatchTimin
 def prepare_kernel(setup: ChainSetup):
     """The compiled kernel for a chain's group (compiled or loaded from cache now)."""
     integrate = build_batch_kernel(*setup.kernel)
-    _warm_up(integrate, setup.grains)
+    _warm_up(integrate, setup.grains, setup.omega_tables is not None)
     return integrate
 
 
-def _warm_up(integrate, n: int) -> None:
+def _warm_up(integrate, n: int, variable: bool = False) -> None:
     """Compile or load the kernel outside the timed call (a block with nothing to do)."""
     S = np.zeros((1 + n) * FIELDS * W)
     E = np.zeros((1, EVENTS, W))
     E[0, _DONE] = -1.0
-    integrate(S, E, np.zeros((1, W), dtype=np.bool_), n, np.zeros(1, dtype=np.int64), W, NO_TABLES)
+    integrate(S, E, np.zeros((1, W), dtype=np.bool_), n, np.zeros(1, dtype=np.int64), W,
+              *((NO_TABLES,) if variable else ()))
 
 
-def _tables(setup: ChainSetup) -> np.ndarray:
-    """The group's ω(v) tables (4, K) as the kernel reads them, or :data:`NO_TABLES`."""
-    return NO_TABLES if setup.omega_tables is None else np.ascontiguousarray(setup.omega_tables, dtype=float)
+def _tables(setup: ChainSetup) -> tuple:
+    """The kernel's last arguments: the group's ω(v) tables (4, K) as it reads them, or none."""
+    return () if setup.omega_tables is None else (np.ascontiguousarray(setup.omega_tables, dtype=float),)
 
 
 def _refine(events: np.ndarray, setup: ChainSetup, ke_in: float, steps: int) -> ChainOutcome:
