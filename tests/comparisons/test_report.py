@@ -147,7 +147,7 @@ def test_compare_scene_names_the_solver_that_refuses(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert "the discrete solver refuses effects." in err[0] and "not modelled" in err[0]
-    assert "the fem solver refuses effects.finite_strain" in err[0]
+    assert "the fem solver refuses" not in err[0]  # finite strain with the EOS runs in the FEM (issue 13)
     assert not out.exists()
 
 
