@@ -198,9 +198,9 @@ class EffectsKeys:
                                "softening (1 − T*ᵐ) (needs effects.plasticity = \"johnson-cook\")", solvers=FEM)
     eos: str = key("linear", "pressure: linear elastic or Mie–Grüneisen", choices=("linear", "mie-gruneisen"),
                    solvers=FEM)
-    finite_strain: bool | None = key(False, "finite strain (F = Fe·Fp, Hencky, total Lagrangian; axisymmetric, not "
-                                     "with effects.eos); auto = on when the impact's predicted plastic strain is "
-                                     "≥ 5 % (docs/finite_strain.md)", auto=True, solvers=FEM)
+    finite_strain: bool | None = key(False, "finite strain (F = Fe·Fp, Hencky, total Lagrangian; axisymmetric; "
+                                     "the step follows the deformed cells); auto = on when the impact's predicted "
+                                     "plastic strain is ≥ 5 % (docs/finite_strain.md)", auto=True, solvers=FEM)
 
 
 @dataclass(frozen=True)
