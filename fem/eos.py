@@ -57,6 +57,17 @@ C_QUADRATIC = 1.5
 C_LINEAR = 0.06
 
 
+def viscosity_lengths(coords: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """(n_cells,) the bulk viscosity's element size l (mm) of reference cells: area (2-D, not the 2π r
+    ring) or volume (3-D) to the 1/dim."""
+    dim = coords.shape[1]
+    if len(cells) == 0:
+        return np.zeros(0)
+    x = coords[cells]
+    measure = np.abs(np.linalg.det(np.transpose(x[:, 1:, :] - x[:, :1, :], (0, 2, 1)))) / (2.0 if dim == 2 else 6.0)
+    return np.ascontiguousarray(measure ** (1.0 / dim))
+
+
 def eos_params(material, *, c_linear: float = C_LINEAR, c_quadratic: float = C_QUADRATIC) -> np.ndarray:
     """[ρ0, c0, s, Γ0, C_L, C_Q] of ``material`` (ValueError naming what is missing)."""
     mg = material.mie_gruneisen
@@ -278,11 +289,7 @@ class EosForce:
         self.bulk = material.lame_GPa + 2.0 * material.shear_GPa / 3.0  # the K of fem.elastic's λ, μ
         self.dt = float(dt_us)
         n, nq = g.weight.shape
-        dim = layout.bs
-        # element size: cell area (2-D, not the 2π r ring) or volume (3-D) to the 1/dim
-        measure = np.abs(np.linalg.det(np.transpose(layout.coords[g.cells][:, 1:, :] - layout.coords[g.cells][:, :1, :],
-                                                    (0, 2, 1)))) / (2.0 if dim == 2 else 6.0) if n else np.zeros(0)
-        self.length = np.ascontiguousarray(measure ** (1.0 / dim))
+        self.length = viscosity_lengths(layout.coords, g.cells)
         self.theta = np.zeros((n, nq))
         self.pressure = np.zeros((n, nq))
         self.energy_density = np.zeros((n, nq))

@@ -309,15 +309,12 @@ class FiniteStrainForce(PointStateReports):
         elif volumetric != "cell":
             raise ValueError(f"volumetric must be 'nodal' or 'cell' (got {volumetric!r})")
         elif eos:  # fem/eos.py's Mie–Grüneisen pressure and bulk viscosity at each point, on θ = J − 1
-            from .eos import eos_params
+            from .eos import eos_params, viscosity_lengths
 
             self.eos_params = eos_params(material)
             self.eos_state = np.zeros((n, nq, 3))
             self.viscous = np.zeros(n)
-            x = layout.coords[g.cells] if n else np.zeros((0, 3, 2))
-            area = 0.5 * np.abs((x[:, 1, 0] - x[:, 0, 0]) * (x[:, 2, 1] - x[:, 0, 1])
-                                - (x[:, 2, 0] - x[:, 0, 0]) * (x[:, 1, 1] - x[:, 0, 1]))
-            self.length = np.ascontiguousarray(np.sqrt(area))  # as fem.eos.EosForce (reference cells)
+            self.length = viscosity_lengths(layout.coords, g.cells)
         self.heating = None
         self._temperature, self._thermal = np.zeros((0, 0)), np.zeros(4)
         if heating:

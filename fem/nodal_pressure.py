@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from .eos import point_update
+from .eos import point_update, viscosity_lengths
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -126,11 +126,8 @@ class NodalPressure:
         if eos_params is not None:
             self.state = np.zeros((n_local, 3))  # θ = J − 1, p, e per node
             self.viscous = np.zeros(n_local)
-            x = layout.coords[g.cells] if len(g.cells) else np.zeros((0, 3, 2))
-            area = 0.5 * np.abs((x[:, 1, 0] - x[:, 0, 0]) * (x[:, 2, 1] - x[:, 0, 1])
-                                - (x[:, 2, 0] - x[:, 0, 0]) * (x[:, 1, 1] - x[:, 0, 1]))
             count = self._nodes(np.ones(len(g.cells)) * 3.0)  # cells at each node (all ranks)
-            self.length = self._nodes(3.0 * np.sqrt(area)) / np.maximum(count, 1.0)
+            self.length = self._nodes(3.0 * viscosity_lengths(layout.coords, g.cells)) / np.maximum(count, 1.0)
 
     def _nodes(self, cell_values: np.ndarray) -> np.ndarray:
         """Σ over the cells at each local node of cell_values / 3, complete over the ranks (collective)."""
