@@ -67,7 +67,7 @@ Units: mm, µs, mg, kN.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numba
@@ -123,10 +123,30 @@ def build_kernel(spec: KernelSpec):
 
     The kernel is assembled from small numba functions, each made for ``spec`` by a factory below
     (its constants are compile-time constants of the closures), and inlined into ``integrate``.
+    ``accelerations`` depends only on :func:`force_spec` of ``spec``: kernels that differ in what they
+    record, their stepping or their stops share one (numba compiles each in seconds).
     """
-    contact_forces = _contact_forces(spec, _one_contact(spec), _read_turns(spec))
+    contact_forces = _forces_of(force_spec(spec))
     integrate = _integrator(spec, contact_forces, _gap_watch(spec), _recorder(spec))
-    return integrate, _accelerations(contact_forces)
+    return integrate, _accelerations_of(force_spec(spec))
+
+
+def force_spec(spec: KernelSpec) -> KernelSpec:
+    """``spec`` with the fields the contact forces do not read (what is recorded besides the energy, the
+    integrator, the stops) at their defaults: the key of the force evaluation."""
+    return replace(spec, record=0, record_forces=False, stop_at_peaks=True, integrator="verlet", watch_gaps=False)
+
+
+@lru_cache(maxsize=64)
+def _forces_of(spec: KernelSpec):
+    """The contact-force function of a :func:`force_spec` (one per force law, shared by its kernels)."""
+    return _contact_forces(spec, _one_contact(spec), _read_turns(spec))
+
+
+@lru_cache(maxsize=64)
+def _accelerations_of(spec: KernelSpec):
+    """The force evaluation at rest of a :func:`force_spec`."""
+    return _accelerations(_forces_of(spec))
 
 
 def _law_constants(spec: KernelSpec) -> tuple:
@@ -136,79 +156,94 @@ def _law_constants(spec: KernelSpec) -> tuple:
 
 
 def _one_contact(spec: KernelSpec):
-    """One contact's force and potential, and its restitution history, as ``spec`` asks."""
-    n_exp, form, m_exp, floor, law = _law_constants(spec)
-    lossy, variable, want_energy = spec.lossy, spec.variable, spec.record_energy
-    correct = lossy and spec.switch == "located"
-    damping = DAMPING[spec.damping]
-    continuum = law in (CONTINUUM_ELASTIC, CONTINUUM_PLASTIC)
+    """One contact's force and potential, and its history, as ``spec`` asks: the function of its law only.
+
+    Each law is its own factory, chosen here in Python, so that a kernel compiles only the law it runs: numba
+    inlines a callee's dead branches too before it prunes them, and the Hertz kernels compiled 2× slower when
+    the continuum law's branch was in them (16.0 against 7.7 s of numba passes for the default kernel).
+    The call is the same for every law::
+
+        one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row) -> (force, potential)
+
+    at overlap ``d`` (mm) of contact ``j``, rate δ̇ (mm/µs) and dashpot ``c``; ``inv_h`` 1/h of the step (0 at
+    rest), ``scale`` the contact's speed scale and ``features[row]``, ``features[row + 1]`` its ω(v) table.
+    """
+    if LAWS[spec.law] in (CONTINUUM_ELASTIC, CONTINUUM_PLASTIC):
+        return _continuum_one_contact(spec)
+    return _power_one_contact(spec)
+
+
+def _continuum_one_contact(spec: KernelSpec):
+    """A continuum-calibrated law's contact (contact.law = "continuum-*")."""
+    _, _, _, floor, law = _law_constants(spec)
+    want_energy = spec.record_energy
     plastic = law == CONTINUUM_PLASTIC
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
-        """(force, potential a·δⁿ) of contact ``j`` at overlap ``d`` (rate δ̇, dashpot c); updates its history.
-
-        With ω(v) (``variable``): 1/h of the step, the contact's speed scale and its table,
-        ``features[row]`` and ``features[row + 1]`` (contact_law.py).
-
-        With a continuum-calibrated law (``continuum``): contact_law.continuum_contact with K = ``stiffness``
-        and the contact's constants in ``features`` column j (F_C …), its history rows C_* (contact_law.py);
-        v_c is its largest (δ − δ_prev)·inv_h since it closed (inv_h = 0 at the evaluation at rest: no speed),
-        reset while δ ≤ δ_p. The second value is then the contact's energy: K·H(δ) for the elastic law, the
-        work done on it Σ ½(F + F_prev)·(δ − δ_prev) (stored and dissipated) for the plastic one.
+        """contact_law.continuum_contact with K = ``stiffness`` and the contact's constants in ``features``
+        column j (F_C …), its history rows C_* (contact_law.py); v_c is its largest (δ − δ_prev)·inv_h since
+        it closed (inv_h = 0 at the evaluation at rest: no speed), reset while δ ≤ δ_p. The second value is the
+        contact's energy: K·H(δ) for the elastic law, the work done on it Σ ½(F + F_prev)·(δ − δ_prev) (stored
+        and dissipated) for the plastic one.
         """
-        if continuum:
-            dd = d if d > floor else 0.0   # no subnormal numbers in the precursor (module docstring)
-            dp = previous[C_DP, j]
-            d_prev = previous[C_PREV, j]
-            vc = previous[C_VC, j]
-            if plastic and inv_h > 0.0:
-                if dd <= dp or dd <= 0.0:
-                    vc = 0.0
-                else:
-                    speed = (d - d_prev) * inv_h
-                    if speed > vc:
-                        vc = speed
-            dy = features[F_DY, j]
-            dmax = previous[C_DMAX, j]
-            if plastic:   # δ_y·r(v_c)², read only on the virgin curve and once per v_c (C_DY: 0 = not yet read)
-                dy = previous[C_DY, j] if vc == previous[C_VC, j] else 0.0
-                if dy == 0.0 and dd >= dmax:
-                    dy = dynamic_overlap(features[F_DY, j], vc, features[F_INV_VY, j], features,
-                                         int(features[F_FROW, j]), features[F_S0, j], features[F_KNOTS, 1])
-                previous[C_DY, j] = dy
-            cc, c2 = features[F_C, j], features[F_C2, j]
-            f, dmax, fmax, dp, ihmax, mu = continuum_contact(
-                dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
-                previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic)
-            pe = 0.0
-            if plastic:
-                work = previous[C_WORK, j] + 0.5 * (f + previous[C_FPREV, j]) * (d - d_prev)
-                previous[C_DMAX, j] = dmax
-                previous[C_FMAX, j] = fmax
-                previous[C_DP, j] = dp
-                previous[C_IHMAX, j] = ihmax
-                previous[C_MU, j] = mu
-                previous[C_VC, j] = vc
-                previous[C_WORK, j] = work
-                previous[C_FPREV, j] = f
-                pe = work
-            elif want_energy:   # K·H(δ), H = (2/5)δ^{5/2} + (c/3)δ³ + (2c₂/7)δ^{7/2}
-                r = math.sqrt(dd)
-                pe = stiffness * dd * dd * (0.4 * r + cc / 3.0 * dd + 2.0 * c2 / 7.0 * dd * r)
-            previous[C_PREV, j] = d
-            return f, pe
-        if variable:
-            p1 = previous[H_PREV, j]   # a turning contact's ω_c has been read (read_turns)
-            f, d, new, loading, kept, vmax = variable_contact(
-                d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], previous[H_KEEP, j],
-                previous[H_VMAX, j], inv_h, scale, law, form, m_exp, floor, correct)
-            previous[H_PREV, j] = d
-            previous[H_PREV2, j] = p1
-            previous[H_FACTOR, j] = new
-            previous[H_KEEP, j] = kept
-            previous[H_VMAX, j] = vmax
-        elif lossy:
+        dd = d if d > floor else 0.0   # no subnormal numbers in the precursor (module docstring)
+        dp = previous[C_DP, j]
+        d_prev = previous[C_PREV, j]
+        vc = previous[C_VC, j]
+        if plastic and inv_h > 0.0:
+            if dd <= dp or dd <= 0.0:
+                vc = 0.0
+            else:
+                speed = (d - d_prev) * inv_h
+                if speed > vc:
+                    vc = speed
+        dy = features[F_DY, j]
+        dmax = previous[C_DMAX, j]
+        if plastic:   # δ_y·r(v_c)², read only on the virgin curve and once per v_c (C_DY: 0 = not yet read)
+            dy = previous[C_DY, j] if vc == previous[C_VC, j] else 0.0
+            if dy == 0.0 and dd >= dmax:
+                dy = dynamic_overlap(features[F_DY, j], vc, features[F_INV_VY, j], features,
+                                     int(features[F_FROW, j]), features[F_S0, j], features[F_KNOTS, 1])
+            previous[C_DY, j] = dy
+        cc, c2 = features[F_C, j], features[F_C2, j]
+        f, dmax, fmax, dp, ihmax, mu = continuum_contact(
+            dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
+            previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic)
+        pe = 0.0
+        if plastic:
+            work = previous[C_WORK, j] + 0.5 * (f + previous[C_FPREV, j]) * (d - d_prev)
+            previous[C_DMAX, j] = dmax
+            previous[C_FMAX, j] = fmax
+            previous[C_DP, j] = dp
+            previous[C_IHMAX, j] = ihmax
+            previous[C_MU, j] = mu
+            previous[C_VC, j] = vc
+            previous[C_WORK, j] = work
+            previous[C_FPREV, j] = f
+            pe = work
+        elif want_energy:   # K·H(δ), H = (2/5)δ^{5/2} + (c/3)δ³ + (2c₂/7)δ^{7/2}
+            r = math.sqrt(dd)
+            pe = stiffness * dd * dd * (0.4 * r + cc / 3.0 * dd + 2.0 * c2 / 7.0 * dd * r)
+        previous[C_PREV, j] = d
+        return f, pe
+
+    return one_contact
+
+
+def _power_one_contact(spec: KernelSpec):
+    """The power law a·δⁿ (Hertz: n = 5/2), lossless or with ω (Walton–Braun); ω(v): :func:`_variable_one_contact`."""
+    if spec.variable:
+        return _variable_one_contact(spec)
+    n_exp, form, m_exp, floor, law = _law_constants(spec)
+    lossy, want_energy = spec.lossy, spec.record_energy
+    correct = lossy and spec.switch == "located"
+    damping = DAMPING[spec.damping]
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+        """(force, potential a·δⁿ) of contact ``j``; updates its restitution history."""
+        if lossy:
             p1 = previous[H_PREV, j]
             f, d, new, loading = contact(d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], keep,
                                          law, form, m_exp, floor, lossy, correct, damping, c, rate)
@@ -225,8 +260,51 @@ def _one_contact(spec: KernelSpec):
     return one_contact
 
 
+def _variable_one_contact(spec: KernelSpec):
+    """The power law with ω(v) per contact (contact.restitution = "fem-calibrated" | "table"; lossy too)."""
+    n_exp, form, m_exp, floor, law = _law_constants(spec)
+    correct, want_energy = spec.lossy and spec.switch == "located", spec.record_energy
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+        """(force, potential a·δⁿ) of contact ``j`` with 1/h of the step and the contact's speed scale;
+        updates its history (contact_law.variable_contact; its turn was read by read_turns)."""
+        p1 = previous[H_PREV, j]
+        f, d, new, loading, kept, vmax = variable_contact(
+            d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], previous[H_KEEP, j],
+            previous[H_VMAX, j], inv_h, scale, law, form, m_exp, floor, correct)
+        previous[H_PREV, j] = d
+        previous[H_PREV2, j] = p1
+        previous[H_FACTOR, j] = new
+        previous[H_KEEP, j] = kept
+        previous[H_VMAX, j] = vmax
+        pe = elastic_energy(loading, d, law, n_exp) if want_energy else 0.0
+        return f, pe
+
+    return one_contact
+
+
+# What a factory returns for a part the kernel does not compile in (its call site is a dead branch; numba inlines
+# a callee before it prunes the branch, so a dead call still costs its callee's compile time).
+@numba.njit(inline="always")
+def _nothing_3(a, b, c):
+    pass
+
+
+@numba.njit(inline="always")
+def _nothing_10(a, b, c, d, e, f, g, h, i, j):
+    pass
+
+
+@numba.njit(inline="always")
+def _never_closed(u, gaps, offset):
+    return -1
+
+
 def _read_turns(spec: KernelSpec):
     """ω(v): the turning contacts' 1 − ω(v_c), read from their tables (compiled in only with ``variable``)."""
+    if not spec.variable:
+        return _nothing_3
     floor = open_below(spec.exponent)
     head_wall, tail_wall = spec.head_wall, spec.tail_wall
 
@@ -315,6 +393,8 @@ def _contact_forces(spec: KernelSpec, one_contact, read_turns):
 
 def _gap_watch(spec: KernelSpec):
     """The watch for a contact beyond the nearest neighbour (gaps.py; called only with ``watch_gaps``)."""
+    if not spec.watch_gaps:
+        return _never_closed
     head_wall, tail_wall = spec.head_wall, spec.tail_wall
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
@@ -357,6 +437,8 @@ def to_record_layout(g, forces):
 def _recorder(spec: KernelSpec):
     """The recording of row ``r`` of the series ``spec`` asks for (head velocity, or every grain's u and v;
     contact forces; potential energy)."""
+    if spec.record == 0:
+        return _nothing_10
     record, want_forces, want_energy = spec.record, spec.record_forces, spec.record_energy
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
