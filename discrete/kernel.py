@@ -366,26 +366,22 @@ def _contact_forces(spec: KernelSpec, one_contact, read_turns):
             pe += e
             g[i + 1] = f
         g[0] = 0.0
-        if head_wall:
-            c, rate = 0.0, 0.0
-            if damped:
-                c, rate = features[F_DAMPING, n - 1], -(v[0] + hk * acc[0])
-            scale = features[F_SPEED_SCALE, n - 1] if variable else 1.0
-            f, e = one_contact(-u[0], k_head, previous, n - 1, keep, c, rate, inv_h, scale, features, F_WALL_TABLE)
-            pe += e
-            g[0] = f
         g[n] = 0.0
-        if tail_wall:
-            c, rate = 0.0, 0.0
-            if damped:
-                c, rate = features[F_DAMPING, n], v[n - 1] + hk * acc[n - 1]
-            d = u[n - 1]
-            if preload:
-                d = u[n - 1] + features[F_TAIL_OFFSET, 0]
-            scale = features[F_SPEED_SCALE, n] if variable else 1.0
-            f, e = one_contact(d, k_tail, previous, n, keep, c, rate, inv_h, scale, features, F_WALL_TABLE)
-            pe += e
-            g[n] = f
+        for w in range(2):   # both walls through one call site: numba inlines the law anew at every site
+            if w == 0:
+                on, j, slot, stiffness, d = head_wall, n - 1, 0, k_head, -u[0]
+                rate = -(v[0] + hk * acc[0]) if damped else 0.0
+            else:
+                on, j, slot, stiffness, d = tail_wall, n, n, k_tail, u[n - 1]
+                if preload:
+                    d = u[n - 1] + features[F_TAIL_OFFSET, 0]
+                rate = v[n - 1] + hk * acc[n - 1] if damped else 0.0
+            if on:
+                c = features[F_DAMPING, j] if damped else 0.0
+                scale = features[F_SPEED_SCALE, j] if variable else 1.0
+                f, e = one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, F_WALL_TABLE)
+                pe += e
+                g[slot] = f
         return pe
 
     return contact_forces
