@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from taperchain.errors import BreakdownError
+from taperchain.model import impact
 from taperchain.model.peaks import PEAK_THRESHOLD
 from taperchain.model.run import Observables, Run, Series, force_columns
 from taperchain.model.units import M_S_PER_MM_US
@@ -141,6 +142,34 @@ def start(problem: ChainProblem, series=()) -> RunStart:
     pe0 = accelerations(st.u, st.v, st.acc, *st.contacts(), st.forces)
     watched = Contacts.of(problem.chain, problem.exponent, st.ke_in, tail_offset_mm=problem.tail_offset_mm)
     return RunStart(series, spec, st, integrate, pe0, watched)
+
+
+#: What a one- or two-body run records for its impact observables (model/impact.py), asked for or not.
+IMPACT_SERIES = ("velocities", "contact_forces")
+#: Its records hold every step, or every k-th where the run has more than this many steps.
+IMPACT_MAX_ROWS = 1_000_000
+
+
+def impact_every(problem: ChainProblem) -> int:
+    """Steps between the records of a one- or two-body run: 1 (the contact time to the step), coarser only
+    where the run has more than IMPACT_MAX_ROWS steps (records of at most 7 columns: ≤ 56 MB)."""
+    return max(1, -(-problem.steps // IMPACT_MAX_ROWS))
+
+
+def impact_of(problem: ChainProblem, t_us: np.ndarray, rec_v: np.ndarray, rec_f: np.ndarray) -> dict:
+    """The impact observables (:func:`taperchain.model.impact.impact_observables`) of a one- or two-body run
+    from its records: velocities (rows, N) and forces in the kernels' layout (pairs, head wall, tail wall).
+    None under a preload (every contact is closed at rest: there is no single impact) and in adaptive runs.
+    Residual indentation where the contact can open beyond zero overlap: a continuum-plastic law or a dashpot
+    (Walton–Braun unloads to δ = 0: (1 − ω) times the loading curve)."""
+    if problem.preload_kN > 0.0 or not impact.is_impact(problem.chain.grains):
+        return dict.fromkeys(impact.IMPACT_OBSERVABLES)
+    n = problem.chain.grains
+    forces = np.column_stack((rec_f[:, n - 1], rec_f[:, :n - 1], rec_f[:, n]))   # chain order
+    record = impact.ImpactRecord(t_us=t_us, velocity_mm_us=rec_v[:, :n], contacts=tuple((i - 1, i) for i in range(n + 1)),
+                                 force_kN=forces)
+    plastic = (problem.continuum is not None and problem.continuum.plastic) or problem.damping != "none"
+    return impact.impact_observables(record, plastic=plastic)
 
 
 def potential_energy_J(chain, u: np.ndarray, exponent: float, tail_offset_mm: float = 0.0) -> float:
@@ -276,7 +305,7 @@ def energy_warnings(energy_error) -> list[str]:
 def first_peak_warnings(e_k, grains: int) -> list[str]:
     """Why E_K may not mean what the seed means by it (empty when it does)."""
     if grains == 1:
-        return []
+        return impact.warnings(grains)
     if e_k is None:
         return ["the tail grain's kinetic energy had no first peak above "
                 f"{PEAK_THRESHOLD:g}·KE_in in the simulated time (raise run.duration_us)"]

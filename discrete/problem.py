@@ -9,7 +9,9 @@ arrays. The translation resolves every ``auto``:
   refused;
 - the duration: ``run.duration_us``, or ``auto`` = until the first-peak
   observables are known, capped at AUTO_DURATION_CONTACTS_PER_GRAIN longest
-  contact times per grain;
+  contact times per grain (a one- or two-body scene runs to that cap: its
+  impact observables, model/impact.py, need the contact open and the bodies
+  apart);
 - the sampling interval of recorded series: ``outputs.interval_us``, or 1/20
   of the shortest contact time (every contact sampled at least 20 times);
 - the features a scene may ask for (docs/discrete_features.md): the static
@@ -36,6 +38,7 @@ import numpy as np
 
 from taperchain.errors import SceneError
 from taperchain.model.chain import Chain
+from taperchain.model.impact import is_impact
 from taperchain.model.restitution import RestitutionTable, calibrated, speed_scales
 from taperchain.model.scene import DAMPING_COEFFICIENT, SERIES_DISCRETE, Scene, chain_of
 from taperchain.model.units import mm_us
@@ -252,9 +255,12 @@ def translate(scene: Scene) -> ChainProblem:
         law = continuum_law(chain, scene.contact.law)
         features |= {"law": law.kernel_law, "continuum": law}
     omega = scene.contact.restitution if not isinstance(scene.contact.restitution, str) else 0.0
+    # an auto run stops at the first peaks, but a single impact (model/impact.py) runs its cap of
+    # AUTO_DURATION_CONTACTS_PER_GRAIN contact times per grain: its contact must open and its bodies part
+    auto_stop = scene.run.duration_us is None and not is_impact(chain.grains)
     return ChainProblem(chain=chain, exponent=float(n), restitution=omega,
                         switch=scene.contact.unloading_switch, integrator=scene.run.integrator, v0_mm_us=v0,
-                        dt_us=dt, duration_us=duration, steps=steps, stop_at_peaks=scene.run.duration_us is None,
+                        dt_us=dt, duration_us=duration, steps=steps, stop_at_peaks=auto_stop,
                         interval_us=interval, watch_gaps=watch, stepping=scene.run.stepping,
                         fraction=scene.run.contact_time_fraction, max_steps=scene.run.max_steps,
                         stop_crossing=scene.run.pass_through == "stop", **features)

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from taperchain.errors import BreakdownError, InstabilityError, SceneError
+from taperchain.model.impact import is_impact
 from taperchain.model.run import Cost, Observables, Run
 from taperchain.model.scene import Scene
 
@@ -37,9 +38,9 @@ from .batch import ChainSetup, prepare_kernel, solve_problems
 from .continuum import account_energy_J
 from .cost import CRUSH_SCREEN, MAX_RECORD_BYTES, Estimate, crush_ratio
 from .cost import estimate as estimate_problem
-from .driver import (NAME, KernelState, RunStart, budget_warning, crossing_warning, energy_warnings, finish,
-                     first_peak_warnings, kernel_spec, observables_of, progress_total, recorded_series, start,
-                     wall_force, with_head_velocity)
+from .driver import (IMPACT_SERIES, NAME, KernelState, RunStart, budget_warning, crossing_warning, energy_warnings,
+                     finish, first_peak_warnings, impact_every, impact_of, kernel_spec, observables_of,
+                     progress_total, recorded_series, start, wall_force, with_head_velocity)
 from .observables import first_peaks
 from .problem import ChainProblem, problem_of
 from .timestep import contact_times_us
@@ -161,14 +162,29 @@ def _refuse_large_records(problem: ChainProblem, rows: int, columns: int) -> Non
 
 class FixedRecords:
     """The record arrays of a fixed-step run, row r the state after step r·every (row 0: t = 0); they grow
-    with the run (:func:`record_rows`). Nothing is recorded without series (one unused row)."""
+    with the run (:func:`record_rows`). Nothing is recorded without series (one unused row).
+
+    A one- or two-body scene (model/impact.py) also records its velocities and contact forces, every
+    ``stride``-th row being one of the series asked for (:func:`impact_every`): ``series`` are those asked
+    for, ``recording`` what the kernel records.
+    """
 
     def __init__(self, problem: ChainProblem, series: tuple):
         self.series = series
-        self.spec = kernel_spec(problem, series)
-        if series:
+        self.stride = 1
+        self.recording = series
+        if is_impact(problem.chain.grains):
+            self.recording = with_head_velocity(series + IMPACT_SERIES)
+        self.spec = kernel_spec(problem, self.recording)
+        if self.recording:
             self.every, self.most, self.rows = record_rows(problem)
-            _refuse_large_records(problem, self.rows, record_columns(problem, series))
+            if self.recording != series:
+                every = impact_every(problem)
+                self.stride = self.every // math.gcd(self.every, every) if series else 1
+                self.every = self.every // self.stride if series else every
+                self.most = problem.steps // self.every + 1
+                self.rows = self.most
+            _refuse_large_records(problem, self.rows, record_columns(problem, self.recording))
         else:
             self.every, self.most, self.rows = problem.steps + 1, 1, 1
         self.arrays = K.empty_records(self.spec, problem.chain.grains, self.rows)
@@ -193,11 +209,22 @@ class FixedRecords:
             self.arrays = tuple(_grown(self.arrays, self.rows))
 
     def recorded(self, problem: ChainProblem, done: int) -> dict:
-        """The series of the rows written up to step ``done``."""
+        """The series asked for, of the rows written up to step ``done`` (every ``stride``-th row)."""
         if not self.series:
             return {}
-        return recorded_series(self.series, self.spec, problem.chain, problem.dt_us * self.every,
-                               done // self.every + 1, *self.arrays, static_energy_J=problem.static_energy_J)
+        rows = done // self.every // self.stride + 1
+        arrays = [a[::self.stride] if a.shape[0] else a for a in self.arrays]
+        out = recorded_series(self.series, self.spec, problem.chain, problem.dt_us * self.every * self.stride,
+                              rows, *arrays, static_energy_J=problem.static_energy_J)
+        return {name: s for name, s in out.items() if name in self.series}
+
+    def impact(self, problem: ChainProblem, done: int) -> dict:
+        """The impact observables (model/impact.py) of a one- or two-body run from its records, {} for chains."""
+        if not is_impact(problem.chain.grains):
+            return {}
+        rows = done // self.every + 1
+        return impact_of(problem, problem.dt_us * self.every * np.arange(rows), self.arrays[1][:rows],
+                         self.arrays[2][:rows])
 
 
 @dataclass
@@ -263,14 +290,14 @@ def integrate(problem: ChainProblem, scene: Scene, *, series=(), progress=None, 
     """Run a translated problem (``scene`` is carried into the Run for the record only)."""
     start_wall = time.perf_counter() if start_wall is None else start_wall
     records = FixedRecords(problem, with_head_velocity(series))
-    run = start(problem, series)
+    run = start(problem, records.recording)
     records.first(run.state, run.pe0_J)
     out = _step(problem, run, records, progress)
     st, chain, dt, done = run.state, problem.chain, problem.dt_us, out.done
     peaks = first_peaks(st.events, grains=chain.grains, tail_mass_mg=chain.masses_mg[-1], ke_in_J=st.ke_in,
                         k_tail=st.k_tail, exponent=problem.exponent, dt_us=dt, tail_offset_mm=problem.tail_offset_mm,
                         preload_kN=problem.preload_kN, wall_force=wall_force(problem, st))
-    observables = observables_of(problem, st, peaks)
+    observables = observables_of(problem, st, peaks | records.impact(problem, done))
     cost = Cost(steps=done, dt_us=dt, kernel_s=out.kernel_s, wall_s=time.perf_counter() - start_wall,
                 grain_steps=done * chain.grains)
     details = {"grains": chain.grains, "integrator": problem.integrator,

@@ -66,6 +66,30 @@ def contact_time_us(reduced_mass_mg: float, strength_: float, speed_mm_us: float
         / speed_mm_us
 
 
+def contact_time_above_us(reduced_mass_mg: float, strength_: float, speed_mm_us: float, fraction: float,
+                          exponent: float = 2.5) -> float:
+    """How long the force of an isolated collision exceeds ``fraction`` of its peak (µs): the contact time by a
+    threshold relative to the peak (model/events.py, CONTACT_ON_FRACTION), shorter than t_c by the two ends
+    below it. F/F_max = (δ/δ_m)^(n−1), so the force is above the threshold for δ/δ_m > u₀ = fraction^(1/(n−1)),
+    and with ½m*δ̇² = a(δ_mⁿ − δⁿ)::
+
+        t = 2·(δ_m/v)·(I(n) − ∫₀^u₀ du/√(1 − uⁿ)),   ∫₀^u₀ = Σ_k C(2k, k)/4^k · u₀^(nk+1)/(nk + 1)
+
+    (Hertz, fraction 1e-3: u₀ = 0.01, t = t_c·(1 − 0.0068)).
+    """
+    u0 = fraction ** (1.0 / (exponent - 1.0))
+    below, term, k = 0.0, 1.0, 0
+    while True:   # binomial series of (1 − uⁿ)^(−1/2), integrated; u₀ⁿ < 1 converges geometrically
+        part = term * u0 ** (exponent * k + 1.0) / (exponent * k + 1.0)
+        below += part
+        if part < 1e-17 * below or k > 200:
+            break
+        k += 1
+        term *= (2 * k - 1) / (2 * k)
+    delta = max_overlap_mm(reduced_mass_mg, strength_, speed_mm_us, exponent)
+    return 2.0 * delta / speed_mm_us * (overlap_integral(exponent) - below)
+
+
 def peak_force_kN(reduced_mass_mg: float, strength_: float, speed_mm_us: float, exponent: float = 2.5) -> float:
     """F_max = n·a·δ_m^(n−1) of an isolated collision."""
     return exponent * strength_ * max_overlap_mm(reduced_mass_mg, strength_, speed_mm_us, exponent) ** (exponent - 1.0)

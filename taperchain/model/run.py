@@ -15,6 +15,11 @@ The observables have one definition for every solver (seed §2.3.2, Appendix E):
   kinetic energy exceeds the detection threshold of every first peak,
   PEAK_THRESHOLD·KE_in (model/peaks.py), linear in v² between the two steps
   around it (None where not computed: the FEM does not yet);
+- ``restitution_e``, ``t_contact_us``, ``F_max_kN``, ``delta_p_mm``: a one- or
+  two-body scene's single impact (one sphere on a wall, two spheres, one
+  struck): the restitution coefficient, contact time, peak force and residual
+  indentation of its first contact, by the definitions of model/impact.py
+  (None for chains of three or more grains, and where undefined);
 - ``energy_error``: the relative change of the total energy over the run
   (None where the model dissipates and no account is kept);
 - ``energy_final_J``: the energy left in the system at the end.
@@ -68,6 +73,13 @@ class Observables:
     t_F_tail_net_us: float | None = observable("time of F_tail_net's peak")
     t_arrival_us: float | None = observable("when the pulse reaches the tail grain (its KE above the threshold)",
                                             column=7)
+    restitution_e: float | None = observable("one- and two-body scenes: the struck contact's relative normal "
+                                             "speed after over before (model/impact.py)")
+    t_contact_us: float | None = observable("one- and two-body scenes: the struck contact's contact time "
+                                            "(model/events.py)")
+    F_max_kN: float | None = observable("one- and two-body scenes: the struck contact's peak force")
+    delta_p_mm: float | None = observable("one- and two-body scenes: the residual indentation of the struck "
+                                          "contact (0 for elastic contact laws)")
     energy_error: float | None = observable("relative change of the total energy over the run")
     energy_final_J: float | None = observable("energy left in the system at the end")
 
