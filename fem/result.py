@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from taperchain.model import impact
 from taperchain.model.run import Cost, Observables
 
 from .observables import PEAK_THRESHOLD, energy_error, first_peak, smoothed_rate
@@ -205,6 +206,17 @@ def account_J(model, rows: dict, k: int) -> float:
     return total
 
 
+def impact_observables(model, t_us: np.ndarray, velocity_mm_us: np.ndarray, impulse_kN_us: np.ndarray) -> dict:
+    """The impact observables of a one- or two-sphere run (:mod:`taperchain.model.impact`) from the spheres'
+    centre-of-mass velocities (n, N) and each contact's impulse J (n, contacts): the force is the impulse rate
+    dJ/dt at the samples (central differences, no moving window: fem.force_window_us would widen the contact
+    by about its width), the walls at rest; a residual indentation only with plasticity."""
+    force = smoothed_rate(t_us, impulse_kN_us, 0.0)
+    contacts = tuple((c.left, c.right) for c in model.contact.contacts)
+    record = impact.ImpactRecord(t_us=t_us, velocity_mm_us=velocity_mm_us, contacts=contacts, force_kN=force)
+    return impact.impact_observables(record, plastic=model.problem.effects.plastic)
+
+
 def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemResult:
     """The FemResult of a :class:`fem.run.FemModel` run from its recorded ``rows`` (lists per quantity;
     each effect's under its name)."""
@@ -280,8 +292,11 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
         result.observables = replace(result.observables, **found)
         return result
     tail_ke = ke_trans[:, n - 1]
+    if impact.is_impact(n) and n_contacts:
+        found |= impact_observables(model, t, velocity[:, :n], impulse)
     if n == 1:
         found |= {"E_K": 1.0, "t_peak_us": 0.0}
+        result.warnings.extend(impact.warnings(n))
     else:
         t_peak, value, plateau = first_peak(t, tail_ke, threshold=PEAK_THRESHOLD * ke_in)
         if value is not None:
