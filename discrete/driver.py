@@ -162,12 +162,12 @@ def impact_of(problem: ChainProblem, t_us: np.ndarray, rec_v: np.ndarray, rec_f:
     None under a preload (every contact is closed at rest: there is no single impact) and in adaptive runs.
     Residual indentation where the contact can open beyond zero overlap: a continuum-plastic law or a dashpot
     (Walton–Braun unloads to δ = 0: (1 − ω) times the loading curve)."""
-    if problem.preload_kN > 0.0 or not impact.is_impact(problem.chain.grains):
+    if not problem.single_impact:
         return dict.fromkeys(impact.IMPACT_OBSERVABLES)
     n = problem.chain.grains
     forces = np.column_stack((rec_f[:, n - 1], rec_f[:, :n - 1], rec_f[:, n]))   # chain order
-    record = impact.ImpactRecord(t_us=t_us, velocity_mm_us=rec_v[:, :n], contacts=tuple((i - 1, i) for i in range(n + 1)),
-                                 force_kN=forces)
+    contacts = tuple((i - 1, i) for i in range(n + 1))   # head wall, pairs, tail wall
+    record = impact.ImpactRecord(t_us=t_us, velocity_mm_us=rec_v[:, :n], contacts=contacts, force_kN=forces)
     plastic = (problem.continuum is not None and problem.continuum.plastic) or problem.damping != "none"
     return impact.impact_observables(record, plastic=plastic)
 

@@ -128,6 +128,11 @@ class ChainProblem:
     continuum: ContinuumLaw | None = None
 
     @property
+    def single_impact(self) -> bool:
+        """Whether the run has impact observables (:func:`single_impact`)."""
+        return single_impact(self.chain.grains, self.preload_kN)
+
+    @property
     def contact_law(self) -> str:
         """contact.law of the scene ("hertz" or a continuum-* law)."""
         return "hertz" if self.continuum is None else self.continuum.name
@@ -200,6 +205,12 @@ def check(scene: Scene) -> None:
 
 
 @lru_cache(maxsize=4096)
+def single_impact(grains: int, preload_kN: float) -> bool:
+    """One or two grains (model/impact.py) not under a preload (every contact is closed at rest then: no
+    single impact to time): the run records and reports its impact observables."""
+    return is_impact(grains) and preload_kN == 0.0
+
+
 def problem_of(scene: Scene) -> ChainProblem:
     """The scene as a :class:`ChainProblem` (checked; every auto resolved; refused when too costly).
 
@@ -257,7 +268,7 @@ def translate(scene: Scene) -> ChainProblem:
     omega = scene.contact.restitution if not isinstance(scene.contact.restitution, str) else 0.0
     # an auto run stops at the first peaks, but a single impact (model/impact.py) runs its cap of
     # AUTO_DURATION_CONTACTS_PER_GRAIN contact times per grain: its contact must open and its bodies part
-    auto_stop = scene.run.duration_us is None and not is_impact(chain.grains)
+    auto_stop = scene.run.duration_us is None and not single_impact(chain.grains, f0)
     return ChainProblem(chain=chain, exponent=float(n), restitution=omega,
                         switch=scene.contact.unloading_switch, integrator=scene.run.integrator, v0_mm_us=v0,
                         dt_us=dt, duration_us=duration, steps=steps, stop_at_peaks=auto_stop,

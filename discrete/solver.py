@@ -27,7 +27,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from taperchain.errors import BreakdownError, InstabilityError, SceneError
-from taperchain.model.impact import is_impact
 from taperchain.model.run import Cost, Observables, Run
 from taperchain.model.scene import Scene
 
@@ -38,9 +37,9 @@ from .batch import ChainSetup, prepare_kernel, solve_problems
 from .continuum import account_energy_J
 from .cost import CRUSH_SCREEN, MAX_RECORD_BYTES, Estimate, crush_ratio
 from .cost import estimate as estimate_problem
-from .driver import (IMPACT_SERIES, NAME, KernelState, RunStart, budget_warning, crossing_warning, energy_warnings,
-                     finish, first_peak_warnings, impact_every, impact_of, kernel_spec, observables_of,
-                     progress_total, recorded_series, start, wall_force, with_head_velocity)
+from .driver import (IMPACT_MAX_ROWS, IMPACT_SERIES, NAME, KernelState, RunStart, budget_warning, crossing_warning,
+                     energy_warnings, finish, first_peak_warnings, impact_every, impact_of, kernel_spec,
+                     observables_of, progress_total, recorded_series, start, wall_force, with_head_velocity)
 from .observables import first_peaks
 from .problem import ChainProblem, problem_of
 from .timestep import contact_times_us
@@ -164,24 +163,26 @@ class FixedRecords:
     """The record arrays of a fixed-step run, row r the state after step r·every (row 0: t = 0); they grow
     with the run (:func:`record_rows`). Nothing is recorded without series (one unused row).
 
-    A one- or two-body scene (model/impact.py) also records its velocities and contact forces, every
-    ``stride``-th row being one of the series asked for (:func:`impact_every`): ``series`` are those asked
-    for, ``recording`` what the kernel records.
+    A one- or two-body scene (model/impact.py, ChainProblem.single_impact) also records its velocities and
+    contact forces, every ``stride``-th row being one of the series asked for (:func:`impact_every`):
+    ``series`` are those asked for, ``recording`` what the kernel records.
     """
 
     def __init__(self, problem: ChainProblem, series: tuple):
         self.series = series
         self.stride = 1
         self.recording = series
-        if is_impact(problem.chain.grains):
+        if problem.single_impact:
             self.recording = with_head_velocity(series + IMPACT_SERIES)
         self.spec = kernel_spec(problem, self.recording)
         if self.recording:
             self.every, self.most, self.rows = record_rows(problem)
-            if self.recording != series:
+            if self.recording != series:   # the impact's steps, and the series' every stride-th of them
                 every = impact_every(problem)
-                self.stride = self.every // math.gcd(self.every, every) if series else 1
-                self.every = self.every // self.stride if series else every
+                common = math.gcd(self.every, every) if series else every
+                if problem.steps // common <= IMPACT_MAX_ROWS:   # else the series' interval serves both
+                    self.stride = self.every // common if series else 1
+                    self.every = common
                 self.most = problem.steps // self.every + 1
                 self.rows = self.most
             _refuse_large_records(problem, self.rows, record_columns(problem, self.recording))
@@ -220,7 +221,7 @@ class FixedRecords:
 
     def impact(self, problem: ChainProblem, done: int) -> dict:
         """The impact observables (model/impact.py) of a one- or two-body run from its records, {} for chains."""
-        if not is_impact(problem.chain.grains):
+        if not problem.single_impact:
             return {}
         rows = done // self.every + 1
         return impact_of(problem, problem.dt_us * self.every * np.arange(rows), self.arrays[1][:rows],

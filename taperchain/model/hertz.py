@@ -70,10 +70,11 @@ def contact_time_above_us(reduced_mass_mg: float, strength_: float, speed_mm_us:
                           exponent: float = 2.5) -> float:
     """How long the force of an isolated collision exceeds ``fraction`` of its peak (µs): the contact time by a
     threshold relative to the peak (model/events.py, CONTACT_ON_FRACTION), shorter than t_c by the two ends
-    below it. F/F_max = (δ/δ_m)^(n−1), so the force is above the threshold for δ/δ_m > u₀ = fraction^(1/(n−1)),
-    and with ½m*δ̇² = a(δ_mⁿ − δⁿ)::
+    below it. F/F_max = (δ/δ_m)^(n−1), so the force is above the threshold for δ/δ_m > u₀ =
+    fraction^(1/(n−1)), and with ½m*δ̇² = a(δ_mⁿ − δⁿ)::
 
-        t = 2·(δ_m/v)·(I(n) − ∫₀^u₀ du/√(1 − uⁿ)),   ∫₀^u₀ = Σ_k C(2k, k)/4^k · u₀^(nk+1)/(nk + 1)
+        t = 2·(δ_m/v)·(I(n) − ∫₀^u₀ du/√(1 − uⁿ)),
+        ∫₀^u₀ = Σ_k C(2k, k)/4^k · u₀^(nk+1)/(nk + 1)
 
     (Hertz, fraction 1e-3: u₀ = 0.01, t = t_c·(1 − 0.0068)).
     """

@@ -46,7 +46,10 @@ def test_batch_equals_single_chain_kernel_to_rounding(pairs):
     # peak force left open) changes E_K, F_out, t_peak only at rounding level.
     results, _ = pairs
     for name, single, batch in results:
-        assert batch.steps == single.cost.steps, name
+        if problem_of(single.scene).single_impact:   # runs on to its cap for the impact observables (model/impact.py)
+            assert single.cost.steps >= batch.steps, name
+        else:
+            assert batch.steps == single.cost.steps, name
         assert batch.dt_us == single.cost.dt_us, name
         assert batch.KE_in_J == pytest.approx(single.observables.KE_in_J, rel=1e-15), name
         for field in ("E_K", "F_out_kN", "t_peak_us", "t_F_out_us", "F_tail_net_kN", "t_F_tail_net_us"):
