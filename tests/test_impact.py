@@ -147,3 +147,11 @@ def test_one_body_warns_on_stderr_and_in_the_json_and_a_chain_does_not():
     summary, err = cli_json("chain.grains=5")
     assert "one body" not in err and not any("one body" in w for w in summary["warnings"])
     assert summary["restitution_e"] is None and summary["t_contact_us"] is None
+
+
+def test_the_human_summary_names_the_impact_for_one_body():
+    proc = subprocess.run([sys.executable, "-m", "taperchain.cli", "run", *[a for o in WALL for a in ("--set", o)]],
+                          capture_output=True, text=True, cwd=ROOT, env=os.environ | {"PYTHONPATH": str(ROOT)})
+    assert proc.returncode == 0, proc.stderr
+    line = next(ln for ln in proc.stdout.splitlines() if ln.strip().startswith("impact"))
+    assert "e 1.000000" in line and "t_c" in line and "F_max" in line and "δ_p 0 mm" in line

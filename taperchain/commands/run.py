@@ -109,6 +109,9 @@ def _print_human(s: dict, scene) -> None:
     print(f"  F_out    = {fmt(s['F_out_kN'], '.5g')} kN (first peak on the tail wall, at {fmt(s['t_F_out_us'], '.3f')} µs)")
     print(f"  F_tail   = {fmt(s['F_tail_net_kN'], '.5g')} kN (the seed's F_out: first peak of the net force on the "
           f"tail grain, at {fmt(s['t_F_tail_net_us'], '.3f')} µs)")
+    if s.get("t_contact_us") is not None or s.get("F_max_kN") is not None:   # one or two bodies (model/impact.py)
+        print(f"  impact   = e {fmt(s['restitution_e'], '.6f')}, t_c {fmt(s['t_contact_us'], '.4f')} µs, "
+              f"F_max {fmt(s['F_max_kN'], '.5g')} kN, δ_p {fmt(s['delta_p_mm'], '.4g')} mm (the struck contact)")
     if s["energy_error"] is not None:
         balance = f"energy error = {s['energy_error']:.2e}"
     else:  # lossy: what the losses have left by the end of the run
