@@ -62,8 +62,7 @@ def pair_restitution(model: str, value: float, *, speed_m_s: float = 10.0) -> fl
     s = load_scene(overrides=["chain.grains=2", "chain.taper=0", "walls.head=none", "walls.tail=none",
                               "chain.material=SiC", f"impact.velocity_m_s={speed_m_s}", "run.duration_us=100"]
                    + loss_keys(model, value))
-    v1, v2 = solve(s, series=("velocities",)).series["velocities"].values[-1]
-    return (v2 - v1) / speed_m_s
+    return solve(s, series=()).observables.restitution_e   # (v₂ − v₁)/v₀ once they part (model/impact.py)
 
 
 def matched(model: str, target: float, *, guess: float, iterations: int = 6) -> float:

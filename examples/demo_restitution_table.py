@@ -56,16 +56,15 @@ def fit(table: R.RestitutionTable, points: int = 400) -> dict:
 
 
 def measured(speeds_m_s) -> dict:
-    """e of a free pair and of a grain on a rigid wall, simulated with the calibrated law at each speed."""
+    """e of a free pair and of a grain on a rigid wall, simulated with the calibrated law at each speed
+    (each run's own restitution_e: the relative speed after over before, taperchain/model/impact.py)."""
     pair, wall = [], []
     for v0 in speeds_m_s:
         common = [*CALIBRATED, f"impact.velocity_m_s={v0}", "run.duration_us=200"]
-        v = solver.solve(load_scene(None, ["chain.grains=2", "chain.taper=0", "walls.head=none", "walls.tail=none",
-                                           *common]), series=("velocities",)).series["velocities"].values[-1]
-        pair.append((v[1] - v[0]) / v0)
-        v = solver.solve(load_scene(None, ["chain.grains=1", "walls.head=none", "walls.tail=rigid", *common]),
-                         series=("velocities",)).series["velocities"].values[-1]
-        wall.append(-v[0] / v0)
+        pair.append(solver.solve(load_scene(None, ["chain.grains=2", "chain.taper=0", "walls.head=none",
+                                                   "walls.tail=none", *common])).observables.restitution_e)
+        wall.append(solver.solve(load_scene(None, ["chain.grains=1", "walls.head=none", "walls.tail=rigid",
+                                                   *common])).observables.restitution_e)
     return {"v": np.asarray(speeds_m_s, dtype=float), "pair": np.array(pair), "wall": np.array(wall)}
 
 
