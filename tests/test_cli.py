@@ -203,6 +203,17 @@ def check_hertz_wall(summary, path):
     exact = hertz.sphere_on_wall(TI6AL4V, 5.0, 0.01, wall="elastic")
     assert summary["F_out_kN"] == pytest.approx(exact.F_max_kN, rel=3e-8)
     assert summary["t_F_out_us"] == pytest.approx(0.5 * exact.t_c_us, rel=3e-8)
+    # its single-impact observables (model/impact.py): measured e − 1 = 1.0e-11, t_c 0.3 steps from the closed form
+    # of the force above 1e-3 of its peak (model/events.py), F_max 1.1e-9 from Hertz
+    from taperchain.model.events import CONTACT_ON_FRACTION
+
+    mass = 4 / 3 * 3.141592653589793 * 5.0**3 * TI6AL4V.density_mg_mm3
+    strength = hertz.strength(5.0, 0.75 / (0.5 * TI6AL4V.plane_modulus_GPa))
+    above = hertz.contact_time_above_us(mass, strength, 0.01, CONTACT_ON_FRACTION)
+    assert summary["restitution_e"] == pytest.approx(1.0, abs=1e-9)
+    assert abs(summary["t_contact_us"] - above) < 2.5 * summary["dt_us"]
+    assert summary["F_max_kN"] == pytest.approx(exact.F_max_kN, rel=1e-7)
+    assert summary["delta_p_mm"] == 0.0 and any("one body" in w for w in summary["warnings"])
 
 
 #: Each example scene's reference: the seed's number with its own words, a closed form, or another solver.
