@@ -64,6 +64,8 @@ def test_an_elastic_impact_is_hertz(kind, overrides):
     assert above < h.t_c_us and o.t_contact_us < h.t_c_us   # the threshold cuts both ends (0.68 %)
     assert o.F_max_kN == pytest.approx(h.F_max_kN, rel=1e-6)   # the largest sample of a flat peak
     assert o.delta_p_mm == 0.0   # Hertz unloads along its loading curve
+    if kind == "pair":   # equal masses: the struck grain leaves at (1 + e)/2·v0, its KE the E_K plateau
+        assert o.E_K == pytest.approx(((1.0 + o.restitution_e) / 2.0) ** 2, rel=1e-9)
 
 
 def test_the_threshold_contact_time_is_hertz_without_a_threshold():

@@ -56,3 +56,19 @@ def test_a_johnson_cook_sphere_keeps_a_dent_and_gives_the_calibration_table_s_e(
     # measured: e 0.643878 against the table's 0.64388, δ_p 0.0350 mm (the elastic δ_max is 0.0571 mm)
     assert o.restitution_e == pytest.approx(table_e(SPEED_M_S), rel=0.02)
     assert 0.0 < o.delta_p_mm < HERTZ.delta_max_mm
+
+
+def test_two_free_spheres_part_with_e_1_and_a_hertz_contact_time():
+    pair = hertz.sphere_pair(TI6AL4V, RADIUS_MM, RADIUS_MM, SPEED_M_S / 1000.0)
+    scene = load_scene(overrides=["solver.kind=fem", "chain.grains=2", "chain.taper=0", "walls.head=none",
+                                  "walls.tail=none", f"run.duration_us={1.3 * pair.t_c_us:.4f}"])
+    o = api.solve(scene, series=(), progress=False).observables
+    mass = 4.0 / 3.0 * math.pi * RADIUS_MM**3 * TI6AL4V.density_mg_mm3
+    strength = hertz.strength(0.5 * RADIUS_MM, 0.75 / (0.5 * TI6AL4V.plane_modulus_GPa))
+    above = hertz.contact_time_above_us(0.5 * mass, strength, SPEED_M_S / 1000.0, CONTACT_ON_FRACTION)
+    assert o.restitution_e == pytest.approx(1.0, rel=0.01)   # measured 0.99988
+    # equal masses: momentum and e give the struck sphere (1 + e)/2·v0, whose KE is E_K's plateau
+    assert o.E_K == pytest.approx(((1.0 + o.restitution_e) / 2.0) ** 2, rel=1e-6)
+    # the finite spheres are stiffer than Hertz's half-spaces (tests/fem/test_hertz.py: the pair −2.7 % at 10 m/s)
+    assert 0.95 * above < o.t_contact_us < above   # measured 18.717 µs, −2.4 % on 19.18
+    assert o.delta_p_mm == 0.0
