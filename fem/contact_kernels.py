@@ -13,6 +13,9 @@ The closest point, not the foot point on the facet's plane, is what keeps g
 continuous where the nearest facet changes (a foot-point rule jumps at the
 edges of slightly concave deformed patches, and those jumps made grazing
 re-contacts chaotic: a serial and a parallel run parted by 1e-5 within 5 µs).
+Where q lies on the free boundary of the master patch (the end of a 2-D polyline, an edge of one
+triangle in 3-D) the node is beyond the tagged surface, and g is its signed distance from that facet's
+plane, extended (the side test there would flip at a finite |x_s − q|: a jump in g and in the energy).
 Penetration g < 0 gives the penalty force and energy (ε kN/mm³, A_s the slave
 node's tributary area, mm²) along m, the master's nodal normals (facet-size
 weighted averages of the facet normals, current coordinates) interpolated at q
@@ -136,7 +139,8 @@ def build_grids(x, kinds, facet_ptr, facets, d_search, skin):
 
     Returns params (P, 8) (see G_*), bin_ptr (P + 1,) first global bin of each pass,
     bin_start (B + 1,) and members (M,) the facets of each global bin (CSR), bin_z (B, 2) the
-    axial range of each bin's boxes, and boxes (F, 6) of every facet.
+    axial range of each bin's boxes, boxes (F, 6) of every facet, and edge (n_patch,) True on the
+    nodes of a master surface's free boundary (:func:`free_boundary`).
     """
     bs = x.shape[1]
     passes = len(kinds)
@@ -196,7 +200,44 @@ def build_grids(x, kinds, facet_ptr, facets, d_search, skin):
                     fill[b] += 1
                     bin_z[b, 0] = min(bin_z[b, 0], boxes[f, 4])
                     bin_z[b, 1] = max(bin_z[b, 1], boxes[f, 5])
-    return params, bin_ptr, bin_start, members, bin_z, boxes
+    edge = np.zeros(x.shape[0], dtype=np.bool_)
+    for q in range(passes):
+        if kinds[q] == PASS_FACET and facet_ptr[q + 1] > facet_ptr[q]:
+            free_boundary(facets[facet_ptr[q]:facet_ptr[q + 1]], edge)
+    return params, bin_ptr, bin_start, members, bin_z, boxes, edge
+
+
+@numba.njit(cache=True)
+def free_boundary(facets, edge):
+    """Mark in ``edge`` the nodes on the free boundary of the surface ``facets`` (F, bs): in 2-D the ends of
+    the polyline (nodes of one segment), in 3-D the nodes of the edges that belong to one triangle. A tagged
+    contact patch ends there; the body's surface goes on beyond it, unseen by the contact."""
+    bs = facets.shape[1]
+    if bs == 2:
+        count = np.zeros(edge.shape[0], dtype=np.int64)
+        for f in range(facets.shape[0]):
+            count[facets[f, 0]] += 1
+            count[facets[f, 1]] += 1
+        for node in range(edge.shape[0]):
+            if count[node] == 1:
+                edge[node] = True
+        return
+    n = edge.shape[0]
+    keys = np.empty(3 * facets.shape[0], dtype=np.int64)
+    for f in range(facets.shape[0]):
+        for k in range(3):
+            a, b = facets[f, k], facets[f, (k + 1) % 3]
+            keys[3 * f + k] = min(a, b) * n + max(a, b)
+    keys = np.sort(keys)
+    i = 0
+    while i < len(keys):
+        j = i
+        while j + 1 < len(keys) and keys[j + 1] == keys[i]:
+            j += 1
+        if j == i:
+            edge[keys[i] // n] = True
+            edge[keys[i] % n] = True
+        i = j + 1
 
 
 @numba.njit(cache=True, inline="always")
@@ -254,11 +295,23 @@ def _closest(x, facets, f, xs, out_w):
     return np.sqrt(r0 * r0 + r1 * r1 + r2 * r2), side
 
 
+@numba.njit(cache=True, inline="always")
+def _plane_distance(x, facets, f, xs):
+    """Signed distance of xs from the plane of facet f (negative behind it, the outward normal's side), mm."""
+    n = np.empty(x.shape[1])
+    _normal(x, facets, f, n)
+    a = facets[f, 0]
+    d = 0.0
+    for c in range(x.shape[1]):
+        d += (xs[c] - x[a, c]) * n[c]
+    return d
+
+
 @numba.njit(cache=True)
 def node_facet_pass(x, slave_nodes, slave_area, facets, f0, f1, eps, d_search, params, bin0, bin_start, members,
-                    bin_z, boxes, force, stats_row, sign):
+                    bin_z, boxes, edge, force, stats_row, sign):
     """One node-to-facet pass against facets f0:f1 on its grid (params, bins from bin0); adds to force,
-    accumulates stats_row."""
+    accumulates stats_row. ``edge``: the master surface's free-boundary nodes (:func:`free_boundary`)."""
     bs = x.shape[1]
     if len(slave_nodes) == 0 or params[G_NX] == 0:
         return
@@ -338,14 +391,31 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, f0, f1, eps, d_search, p
             # it. The size-weighted normal is not, where the surface folds back by more than 90°: at a
             # copper pancake's knife-edge rim (160°, facets 0.11 and 0.075 mm) it put a node 0.14 mm
             # outside the face "inside", a 1.2 MN kick that ended in NaN (issue 24).
-            best_side = 0.0
-            for c in range(bs):
-                cp = 0.0
-                m = 0.0
-                for a in range(bs):
-                    cp += best_w[a] * x[facets[best_f, a], c]
-                    m += best_w[a] * bisectors[facets[best_f, a], c]
-                best_side += (xs[c] - cp) * m
+            beyond = True
+            for a in range(bs):
+                beyond = beyond and (best_w[a] == 0.0 or edge[facets[best_f, a]])
+            if beyond:
+                # the closest point is on the patch's free boundary: the node lies beyond the end of the
+                # tagged surface, where the body goes on untagged. The cone of points nearest such a point
+                # spans both sides of the surface, so the side test would flip where the node is still
+                # |x_s − q| away: a node sliding past the end of the patch, just off its tangent, became
+                # "0.057 mm deep" in one step (a 21.9 J, 0.77 MN kick; the 500 m/s copper hybrid at
+                # 51.9 µs). The facet's own plane, extended, gives the gap there instead: g = its signed
+                # distance, continuous with the inside (equal at the boundary) and through zero.
+                side = _plane_distance(x, facets, best_f, xs)
+                if side >= 0.0:
+                    continue
+                best_d = -side
+                best_side = side
+            else:
+                best_side = 0.0
+                for c in range(bs):
+                    cp = 0.0
+                    m = 0.0
+                    for a in range(bs):
+                        cp += best_w[a] * x[facets[best_f, a], c]
+                        m += best_w[a] * bisectors[facets[best_f, a], c]
+                    best_side += (xs[c] - cp) * m
         if best_side >= 0.0:
             continue
         p = eps * slave_area[k] * best_d
@@ -441,8 +511,8 @@ def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, s
     (zero for the passes of other ranks, so that a sum over the ranks completes both). A plane pass with
     mu[q] > 0 has friction (:func:`node_plane_friction_pass`, its stick points in the rows of anchor and
     stuck that match its slaves).
-    grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes)."""
-    params, bin_ptr, bin_start, members, bin_z, boxes = grids
+    grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes, edge)."""
+    params, bin_ptr, bin_start, members, bin_z, boxes, edge = grids
     force[:] = 0.0
     pass_stats[:] = 0.0
     for q in range(len(kinds)):
@@ -452,7 +522,8 @@ def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, s
         row = pass_stats[q]
         if kinds[q] == PASS_FACET:
             node_facet_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], facets, facet_ptr[q], facet_ptr[q + 1], eps[q],
-                            d_search[q], params[q], bin_ptr[q], bin_start, members, bin_z, boxes, force, row, sign[q])
+                            d_search[q], params[q], bin_ptr[q], bin_start, members, bin_z, boxes, edge, force, row,
+                            sign[q])
         elif mu[q] > 0.0:
             node_plane_friction_pass(x, slave_nodes[s0:s1], slave_area[s0:s1], plane_z[q], plane_normal[q], eps[q],
                                      mu[q], anchor[s0:s1], stuck[s0:s1], force, row, sign[q])
