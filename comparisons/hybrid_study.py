@@ -210,8 +210,21 @@ def study(out: Path, speeds=STUDY_SPEEDS, k: int = STUDY_K, runs: dict | None = 
         np.savez_compressed(out / f"study_{v:g}.npz", t_hybrid=v_h.t_us, v_hybrid=v_h.values,
                  t_discrete=d.series["velocities"].t_us, v_discrete=d.series["velocities"].values)
         print(json.dumps(row), flush=True)
-        write_csv(out / "study.csv", rows)
+        write_csv(out / "study.csv", merged_rows(out / "study.csv", rows))
     return rows
+
+
+def merged_rows(path: Path, rows: list[dict]) -> list[dict]:
+    """``rows`` with the rows of the CSV at ``path`` whose speed they do not have (a study run at one speed adds
+    its row to the others'), by speed; the columns those lack are empty."""
+    speeds = {float(r["v0_m_s"]) for r in rows}
+    kept = []
+    if path.exists():
+        with open(path) as fh:
+            kept = [r for r in csv.DictReader(fh) if float(r["v0_m_s"]) not in speeds]
+    columns = list(rows[0]) + [c for r in kept for c in r if c not in rows[0]]
+    merged = [{c: r.get(c, "") for c in dict.fromkeys(columns)} for r in kept + rows]
+    return sorted(merged, key=lambda r: float(r["v0_m_s"]))
 
 
 def plot_study(out: Path) -> None:
