@@ -136,8 +136,9 @@ CU20 = ["chain.grains=20", "chain.taper=0.07", "chain.head_radius_mm=5", "chain.
         "effects.eos=mie-gruneisen", "effects.finite_strain=true", "mesh.h_contact_mm=0.2", "mesh.h_bulk_mm=0.4",
         "run.max_wall_s=30000", "outputs.interval_us=0.05"]
 #: What the scene needs at a speed (the FEM's own rules): ≥ 5 elements across the 10 m/s Hertz contacts, a patch
-#: holding the 100 m/s plastic contact.
-STUDY_OVERRIDES = {10.0: ["mesh.h_contact_mm=0.15"], 100.0: ["mesh.patch_factor=3.5"]}
+#: holding the 100 m/s plastic contact, patches to 0.98 R for the 500 m/s pancakes (scenes/hybrid_cu_n20.toml).
+STUDY_OVERRIDES = {10.0: ["mesh.h_contact_mm=0.15"], 100.0: ["mesh.patch_factor=3.5"],
+                   500.0: ["mesh.patch_max_fraction=0.98"]}
 STUDY_SPEEDS = (10.0, 100.0, 250.0, 500.0)
 STUDY_K = 3
 

@@ -115,6 +115,8 @@ class PenaltyContact:
         # search grids kept between steps, rebuilt when a patch node has moved more than skin/2
         self.skin = float(self.d_search.max()) if passes else 0.0
         self.x_build = np.full_like(self.x, np.inf)
+        self.edge = free_boundary_nodes(self.exchange.coords, self.kinds, self.facet_ptr, self.facets,
+                                        _mirrored_axes(fem_mesh.dim, problem.mesh.symmetry))
         self.grids = None
         self.rebuilds = 0
         self._request = None
@@ -207,7 +209,8 @@ class PenaltyContact:
         np.add(self.exchange.coords, self.u, out=self.x)
         if self.grids is None or ck.moved_beyond(self.x, self.x_build, 0.5 * self.skin):  # (NaN: True)
             self.check_state()
-            self.grids = ck.build_grids(self.x, self.kinds, self.facet_ptr, self.facets, self.d_search, self.skin)
+            self.grids = ck.build_grids(self.x, self.kinds, self.facet_ptr, self.facets, self.d_search,
+                                        self.skin) + (self.edge,)
             self.x_build[:] = self.x
             self.rebuilds += 1
         ck.contact_forces(self.x, self.kinds, self.mine, self.eps, self.d_search, self.sign, self.plane_z,
@@ -285,6 +288,28 @@ class PenaltyContact:
         if not self.spring:
             return np.zeros(0, np.int64), np.zeros(0)
         return np.concatenate([s[0] for s in self.spring]), np.concatenate([s[1] for s in self.spring])
+
+
+def _mirrored_axes(dim: int, symmetry: str) -> tuple:
+    """The transverse axes whose plane through 0 the model mirrors: 2-D the axis or mirror line x = 0 (both
+    geometries); 3-D y = 0 for a half, x = 0 and y = 0 for a quarter (meshes/geometry.py)."""
+    if dim == 2:
+        return (0,)
+    return {"half": (1,), "quarter": (0, 1)}.get(str(symmetry), ())
+
+
+def free_boundary_nodes(x_ref: np.ndarray, kinds, facet_ptr, facets, mirrored: tuple) -> np.ndarray:
+    """(n_patch,) True on the nodes where a master surface of a facet pass ends (:func:`fem.contact_kernels.
+    free_boundary`), except on the axis and mirror planes ``mirrored`` (reference coordinate 0 there, to 1e-9 of the
+    patch's extent), where the surface goes on by symmetry."""
+    edge = np.zeros(len(x_ref), dtype=np.bool_)
+    for q in range(len(kinds)):
+        if kinds[q] == ck.PASS_FACET and facet_ptr[q + 1] > facet_ptr[q]:
+            ck.free_boundary(facets[facet_ptr[q]:facet_ptr[q + 1]], edge)
+    scale = float(np.max(np.abs(x_ref))) if len(x_ref) else 0.0
+    for axis in mirrored:
+        edge &= ~(np.abs(x_ref[:, axis]) <= 1e-9 * scale)
+    return edge
 
 
 def master_springs(x: np.ndarray, slave_nodes: np.ndarray, slave_springs: np.ndarray, facets: np.ndarray) -> tuple:

@@ -47,7 +47,9 @@ the partition) and a sum over the ranks completes forces and statistics.
 Per-contact statistics (:func:`contact_stats`, columns of ``stats``):
 STAT_FORCE force transmitted in +z across the contact (on its tail side), kN;
 STAT_ENERGY penalty energy, J; STAT_PENETRATION largest −g, mm; STAT_ACTIVE active slave nodes;
-STAT_FRICTION energy dissipated by friction at this evaluation, J (0 without friction).
+STAT_FRICTION energy dissipated by friction at this evaluation, J (0 without friction); STAT_BEYOND active
+slave nodes whose closest point is on the master patch's free boundary (the contact has reached the end of
+its tagged patch: beyond it the surfaces are not searched).
 """
 from __future__ import annotations
 
@@ -56,8 +58,8 @@ import math
 import numba
 import numpy as np
 
-STAT_FORCE, STAT_ENERGY, STAT_PENETRATION, STAT_ACTIVE, STAT_FRICTION = 0, 1, 2, 3, 4
-N_STATS = 5
+STAT_FORCE, STAT_ENERGY, STAT_PENETRATION, STAT_ACTIVE, STAT_FRICTION, STAT_BEYOND = 0, 1, 2, 3, 4, 5
+N_STATS = 6
 #: Transverse search margin: d_search × (|n_t| + this), n_t the facet normal's transverse part
 #: (the closest point of a point within d_search lies within that of its facet's box).
 TILT_MARGIN = 0.25
@@ -139,8 +141,8 @@ def build_grids(x, kinds, facet_ptr, facets, d_search, skin):
 
     Returns params (P, 8) (see G_*), bin_ptr (P + 1,) first global bin of each pass,
     bin_start (B + 1,) and members (M,) the facets of each global bin (CSR), bin_z (B, 2) the
-    axial range of each bin's boxes, boxes (F, 6) of every facet, and edge (n_patch,) True on the
-    nodes of a master surface's free boundary (:func:`free_boundary`).
+    axial range of each bin's boxes, and boxes (F, 6) of every facet. (:func:`contact_forces` takes these
+    with the master surfaces' free-boundary nodes appended: fem/contact.py's ``free_boundary_nodes``.)
     """
     bs = x.shape[1]
     passes = len(kinds)
@@ -200,18 +202,15 @@ def build_grids(x, kinds, facet_ptr, facets, d_search, skin):
                     fill[b] += 1
                     bin_z[b, 0] = min(bin_z[b, 0], boxes[f, 4])
                     bin_z[b, 1] = max(bin_z[b, 1], boxes[f, 5])
-    edge = np.zeros(x.shape[0], dtype=np.bool_)
-    for q in range(passes):
-        if kinds[q] == PASS_FACET and facet_ptr[q + 1] > facet_ptr[q]:
-            free_boundary(facets[facet_ptr[q]:facet_ptr[q + 1]], edge)
-    return params, bin_ptr, bin_start, members, bin_z, boxes, edge
+    return params, bin_ptr, bin_start, members, bin_z, boxes
 
 
 @numba.njit(cache=True)
 def free_boundary(facets, edge):
     """Mark in ``edge`` the nodes on the free boundary of the surface ``facets`` (F, bs): in 2-D the ends of
     the polyline (nodes of one segment), in 3-D the nodes of the edges that belong to one triangle. A tagged
-    contact patch ends there; the body's surface goes on beyond it, unseen by the contact."""
+    contact patch ends there; the body's surface goes on beyond it, unseen by the contact. (Topology only: the
+    axis and the mirror planes, where the surface goes on by symmetry, are the caller's to unmark.)"""
     bs = facets.shape[1]
     if bs == 2:
         count = np.zeros(edge.shape[0], dtype=np.int64)
@@ -381,6 +380,7 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, f0, f1, eps, d_search, p
         on_boundary = False
         for a in range(bs):
             on_boundary = on_boundary or best_w[a] == 0.0
+        beyond = False
         if on_boundary:
             # the closest point is an edge or corner of the facet (the node lies beyond the facet's
             # end): the side of the facet's own plane means nothing there (at the sharp rim of a
@@ -429,6 +429,8 @@ def node_facet_pass(x, slave_nodes, slave_area, facets, f0, f1, eps, d_search, p
         stats_row[STAT_ENERGY] += 0.5 * eps * slave_area[k] * best_d * best_d
         stats_row[STAT_PENETRATION] = max(stats_row[STAT_PENETRATION], best_d)
         stats_row[STAT_ACTIVE] += 1.0
+        if beyond:
+            stats_row[STAT_BEYOND] += 1.0
 
 
 @numba.njit(cache=True)
@@ -511,7 +513,8 @@ def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, s
     (zero for the passes of other ranks, so that a sum over the ranks completes both). A plane pass with
     mu[q] > 0 has friction (:func:`node_plane_friction_pass`, its stick points in the rows of anchor and
     stuck that match its slaves).
-    grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes, edge)."""
+    grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes) and edge, the
+    master surfaces' free-boundary nodes (n_patch,) (fem/contact.py: ``free_boundary_nodes``)."""
     params, bin_ptr, bin_start, members, bin_z, boxes, edge = grids
     force[:] = 0.0
     pass_stats[:] = 0.0
@@ -542,4 +545,5 @@ def contact_stats(pass_stats, contact_of, stats):
         stats[c, STAT_ENERGY] += pass_stats[q, STAT_ENERGY]
         stats[c, STAT_ACTIVE] += pass_stats[q, STAT_ACTIVE]
         stats[c, STAT_FRICTION] += pass_stats[q, STAT_FRICTION]
+        stats[c, STAT_BEYOND] += pass_stats[q, STAT_BEYOND]
         stats[c, STAT_PENETRATION] = max(stats[c, STAT_PENETRATION], pass_stats[q, STAT_PENETRATION])

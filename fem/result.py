@@ -205,6 +205,25 @@ def account_J(model, rows: dict, k: int) -> float:
     return total
 
 
+def _patch_end_warning(result: FemResult, t_us: np.ndarray, beyond: np.ndarray, spheres: int) -> None:
+    """details["patch_end_reached_us"]: the first sample at which a contact had reached the free end of a tagged
+    patch (a node in contact beyond it, fem/contact_kernels.py's STAT_BEYOND), µs; and a warning naming that contact,
+    since the surfaces beyond a patch are not searched (a larger mesh.patch_factor, up to the mesher's cap, covers
+    more)."""
+    from .integrator import _name
+
+    reached = {}
+    for k, (left, right, _) in enumerate(result.contacts):
+        hit = np.flatnonzero(beyond[:, k] > 0)
+        if len(hit):
+            reached[_name(left, right, spheres)] = float(t_us[hit[0]])
+    if reached:
+        first = min(reached, key=reached.get)
+        result.details["patch_end_reached_us"] = reached[first]
+        result.warnings.append(f"contact {first} reached the end of its tagged patch at t = {reached[first]:.4g} µs "
+                               f"(beyond it the surfaces are not searched; {len(reached)} contact(s) in all)")
+
+
 def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemResult:
     """The FemResult of a :class:`fem.run.FemModel` run from its recorded ``rows`` (lists per quantity;
     each effect's under its name)."""
@@ -276,6 +295,7 @@ def assemble_result(model, rows: dict, wall_s: float, interrupted: bool) -> FemR
         result.momentum_error = float(np.max(np.abs(series["momentum_mg_mm_us"] - p0)) / p0)
     if n_contacts:
         result.max_penetration_fraction = float(np.max(series["penetration_mm"] / model.hertz_overlap_mm[None, :]))
+        _patch_end_warning(result, t, np.array(rows["beyond"]).reshape(len(t), n_contacts), p.spheres)
     if chain_extension(model) is not None:  # the chain's tail is beyond the mesh: its observables are the owner's
         result.observables = replace(result.observables, **found)
         return result

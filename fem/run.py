@@ -20,7 +20,7 @@ import numpy as np
 from taperchain.model.options import Eos, WallFar
 
 from .behaviour import BehaviourSpec, internal_force
-from .contact_kernels import STAT_ENERGY, STAT_PENETRATION
+from .contact_kernels import STAT_BEYOND, STAT_ENERGY, STAT_PENETRATION
 from .integrator import CentralDifference, SimulationStopped
 from .observables import body_sums, worst_jacobian_ratio
 from .problem import FemProblem, ProblemError
@@ -184,7 +184,8 @@ class _Recorder:
 
     def __init__(self, model: FemModel):
         self.model = model
-        self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "absorbed")}
+        self.rows: dict = {k: [] for k in ("t_us", "bodies", "force", "impulse", "energy", "penetration", "beyond",
+                                           "absorbed")}
         self.rows |= {e.name: [] for e in model.effects}
 
     def sample(self) -> None:
@@ -214,6 +215,7 @@ class _Recorder:
         self.rows["impulse"].append(it.impulse.copy())
         self.rows["energy"].append(c.stats[:, STAT_ENERGY].sum() if c is not None else 0.0)
         self.rows["penetration"].append(c.stats[:, STAT_PENETRATION].copy() if c is not None else np.zeros(0))
+        self.rows["beyond"].append(c.stats[:, STAT_BEYOND].copy() if c is not None else np.zeros(0))
         self.rows["absorbed"].append(m.comm.allreduce(it.absorbed_J, op=MPI.SUM))
         for effect in m.effects:
             self.rows[effect.name].append(effect.sample())

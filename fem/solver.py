@@ -172,8 +172,8 @@ def check_contact_resolution(problem: FemProblem) -> None:
 def check_patches(problem: FemProblem) -> None:
     """With finite strain, refuse contact patches smaller than the predicted plastic contact radius
     (:func:`fem.finite_strain.predicted_contact`, a/R times the smaller radius of the contact) or, when
-    that is beyond the largest patch the mesher makes (PATCH_MAX_FRACTION·R), smaller than that largest patch."""
-    from meshes.sizing import PATCH_MAX_FRACTION, plan_mesh
+    that is beyond the largest patch the mesher makes (mesh.patch_max_fraction·R), smaller than that largest patch."""
+    from meshes.sizing import plan_mesh
 
     from .finite_strain import predicted_contact
     from .flow_stress import flow_law
@@ -187,7 +187,7 @@ def check_patches(problem: FemProblem) -> None:
         if c.kind == "none":
             continue
         radius = min(problem.radii_mm[g] for g in (c.left, c.right) if 0 <= g < problem.spheres)
-        need = min(a_over_r * radius, PATCH_MAX_FRACTION * radius)
+        need = min(a_over_r * radius, problem.mesh.patch_max_fraction * radius)
         if c.patch_mm < need * (1.0 - 1e-9):
             short.append((need / c.radius_mm, c, radius))
     if short:

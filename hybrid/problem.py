@@ -123,12 +123,11 @@ def _check_interface(problem) -> None:
     if problem.effects.finite_strain and problem.effects.plastic:
         from fem.finite_strain import predicted_contact
         from fem.flow_stress import flow_law
-        from meshes.sizing import PATCH_MAX_FRACTION
 
         law = flow_law(problem.material, problem.effects.plasticity, rate=False)
         _, a_over_r = predicted_contact(problem.material, law.code, law.params, problem.velocity_m_s)
         radius = min(problem.radii_mm[-1], problem.body.tail_grain_mm)
-        need = min(a_over_r * radius, PATCH_MAX_FRACTION * radius)
+        need = min(a_over_r * radius, problem.mesh.patch_max_fraction * radius)
         if site.patch_mm < need * (1.0 - 1e-9):
             raise SceneError("mesh.patch_factor", f"= {problem.mesh.patch_factor:g} tags a {site.patch_mm:.3g} mm "
                              f"patch at the interface of FEM sphere {k} and grain {k + 1}, but finite strain at "

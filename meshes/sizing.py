@@ -45,8 +45,6 @@ BULK_DIVISIONS = {2: 16.0, 3: 6.0}
 #: In 3-D gmsh's unstructured surface meshes put pole edges up to ~1.2 × the target
 #: (measured: MeshAdapt, spheres of 1-5 mm): the field asks for h / this so they stay ≤ h.
 POLE_SIZE_MARGIN = {2: 1.0, 3: 1.25}
-#: A patch never reaches further from its pole than this fraction of the smaller radius.
-PATCH_MAX_FRACTION = 0.9
 #: Smallest radius ratio OpenCASCADE (tolerance 1e-7 mm) handles comfortably.
 MIN_RADIUS_RATIO = 1e-3
 #: Cells per unit area (2-D) / volume (3-D) of a mesh of size h: triangles (√3/4 h²)⁻¹;
@@ -200,6 +198,7 @@ def _contacts(request: MeshRequest, h_bulk):
     e_star = chain.material.contact_modulus_GPa
     speed = request.speed_mm_us
     factor = request.settings.patch_factor
+    cap = request.settings.patch_max_fraction  # a patch never reaches further from its pole (× the smaller radius)
     h_fixed = request.settings.h_contact_mm
     n = chain.grains
     ends = {-1: chain.head_wall, n: chain.tail_wall}
@@ -214,7 +213,7 @@ def _contacts(request: MeshRequest, h_bulk):
                                         reduced_radius_mm=radii[i] * outside / (radii[i] + outside),
                                         contact_modulus_GPa=e_star, speed_mm_us=speed)
             h = min(a / ELEMENTS_PER_CONTACT_RADIUS if h_fixed is None else float(h_fixed), h_bulk[i])
-            patch = min(factor * a, PATCH_MAX_FRACTION * min(radii[i], outside))
+            patch = min(factor * a, cap * min(radii[i], outside))
             yield Contact(left, right, "none", float(z[i] + radii[i]), a, float(h), float(patch), True)
             continue
         if len(grains) == 2:
@@ -233,7 +232,7 @@ def _contacts(request: MeshRequest, h_bulk):
                                         contact_modulus_GPa=modulus, speed_mm_us=speed)
         h = a / ELEMENTS_PER_CONTACT_RADIUS if h_fixed is None else float(h_fixed)
         h = min(h, *(h_bulk[g] for g in grains))
-        patch = min(factor * a, PATCH_MAX_FRACTION * min(radii[g] for g in grains))
+        patch = min(factor * a, cap * min(radii[g] for g in grains))
         yield Contact(left, right, kind, float(z_pole), a, float(h), float(patch), kind != "none")
 
 

@@ -72,7 +72,9 @@ def facet_pass(x, slaves, facets, d_search: float):
     facet_ptr = np.array([0, len(facets)])
     slave_ptr = np.array([0, len(slaves)])
     d = np.array([d_search])
-    grids = ck.build_grids(x, kinds, facet_ptr, facets, d, float(d_search))
+    edge = np.zeros(len(x), dtype=np.bool_)  # the facets' own ends are free (no axis or mirror plane here)
+    ck.free_boundary(facets, edge)
+    grids = ck.build_grids(x, kinds, facet_ptr, facets, d, float(d_search)) + (edge,)
     force = np.zeros_like(x)
     stats = np.zeros((1, ck.N_STATS))
     ck.contact_forces(x, kinds, np.array([True]), np.array([1.0]), d, np.array([1.0]), np.zeros(1), np.zeros(1),

@@ -57,6 +57,8 @@ def test_a_node_sliding_past_the_end_at_a_constant_depth_keeps_its_gap():
         x = np.vstack([master, [[r, depth]]])
         force, stats = facet_pass(x, np.array([3]), np.array([[0, 1], [1, 2]]), 0.37)
         assert stats[ck.STAT_PENETRATION] == pytest.approx(depth, rel=1e-12)
+        if abs(r) > 1e-9:  # counted once past the patch's last node
+            assert stats[ck.STAT_BEYOND] == (1 if r > 0.0 else 0)
         np.testing.assert_allclose(force[3], [0.0, -depth], atol=1e-15)  # penalty 1, area 1, along n
         np.testing.assert_allclose(force.sum(axis=0), 0.0, atol=1e-15)
 
@@ -82,3 +84,34 @@ def test_the_free_boundary_of_a_polyline_and_of_a_triangle_fan():
     edge = np.zeros(5, dtype=np.bool_)
     ck.free_boundary(fan, edge)
     assert edge.tolist() == [False, True, True, True, True]
+
+
+def test_a_contact_at_its_patch_end_is_a_warning_with_its_first_time():
+    from types import SimpleNamespace
+
+    from fem.result import _patch_end_warning
+
+    result = SimpleNamespace(contacts=((0, 1, "pair"), (1, 2, "pair")), details={}, warnings=[])
+    beyond = np.array([[0, 0], [0, 0], [0, 2], [1, 3]])
+    _patch_end_warning(result, np.array([0.0, 1.0, 2.0, 3.0]), beyond, 3)
+    assert result.details["patch_end_reached_us"] == 2.0
+    assert len(result.warnings) == 1 and "sphere 2–sphere 3" in result.warnings[0] and "2 contact(s)" in result.warnings[0]
+    quiet = SimpleNamespace(contacts=((0, 1, "pair"),), details={}, warnings=[])
+    _patch_end_warning(quiet, np.array([0.0, 1.0]), np.zeros((2, 1)), 2)
+    assert quiet.details == {} and quiet.warnings == []
+
+
+@pytest.mark.parametrize("dim, symmetry, free", [(2, "full", [False, False, True]), (3, "quarter", [False, False, True])])
+def test_the_axis_and_the_mirror_planes_are_not_a_patch_end(dim, symmetry, free):
+    # a patch from the axis (r = 0) out: its node on the axis ends the polyline, but the surface goes on by symmetry
+    from fem.contact import _mirrored_axes, free_boundary_nodes
+
+    if dim == 2:
+        x = np.array([[0.0, 0.0], [0.5, 0.01], [1.0, 0.04]])
+        facets = np.array([[0, 1], [1, 2]])
+    else:  # a quarter: a fan on x, y ≥ 0 with nodes on both mirror planes and one off them
+        x = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.01], [0.7, 0.7, 0.01]])
+        facets = np.array([[0, 1, 2]])
+    edge = free_boundary_nodes(x, np.array([ck.PASS_FACET]), np.array([0, len(facets)]), facets,
+                               _mirrored_axes(dim, symmetry))
+    assert edge.tolist() == free  # 3-D: node 0 on both planes, node 1 on y = 0: only node 2 ends the patch

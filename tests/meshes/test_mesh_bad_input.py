@@ -18,6 +18,7 @@ from taperchain.model.scene import load_scene
     ("mesh.h_bulk_mm=2.5", "mesh.h_bulk_mm"),
     ("mesh.symmetry=quarter", "mesh.symmetry"),  # 2-D is axisymmetric already
     ("mesh.wall_size_mm=0.5", "mesh.wall_size_mm"),  # smaller than the wall's contact patch
+    ("mesh.patch_max_fraction=1.0", "mesh.patch_max_fraction"),  # the patches of a sphere would meet at its equator
     ("chain.taper=0.6", "chain.taper"),  # radii spanning 5 mm to 0.0013 mm
 ])
 def test_cli_rejects_with_one_line_naming_the_key_and_writes_nothing(tmp_path, capsys, setting, key):

@@ -91,3 +91,21 @@ def test_decorated_chain_with_tiny_interstitials_meshes(overrides):
     assert r.stats.cells > 0
     assert np.all(np.asarray(r.stats.pole_h_mm) <= requested_pole_sizes(r.plan) * (1 + 1e-9))
     assert r.stats.max_volume_error < 0.02  # auto bulk: ~1e-3 (2-D, R/16), ~1e-2 (3-D, R/6)
+
+
+@pytest.mark.parametrize("cap", [0.9, 0.98])
+def test_a_patch_is_capped_at_mesh_patch_max_fraction_of_its_smaller_radius(cap):
+    # 500 m/s copper: patch_factor · a is beyond the cap at every pair, so each patch is the cap × the smaller radius
+    from meshes.sizing import MeshRequest, plan_mesh
+    from taperchain.model.scene import chain_of, load_scene
+
+    scene = load_scene(overrides=["chain.material=Cu", "impact.velocity_m_s=500", "chain.grains=3",
+                                  f"mesh.patch_max_fraction={cap}"])
+    plan = plan_mesh(MeshRequest.of(scene))
+    radii = chain_of(scene).radii_mm
+    pairs = [c for c in plan.contacts if c.kind == "pair"]
+    assert pairs
+    for c in pairs:
+        smaller = min(radii[c.left], radii[c.right])
+        assert 3.0 * c.radius_mm > cap * smaller  # the factor alone would reach further
+        assert c.patch_mm == pytest.approx(cap * smaller, rel=1e-12)

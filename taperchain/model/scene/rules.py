@@ -27,8 +27,8 @@ def not_applicable(scene: Scene) -> set[str]:
     else:
         skip.add("chain.radii_mm")
     if kind == "rod":  # one uniform mesh size (mesh.h_contact_mm), no graded poles
-        skip |= {"mesh.h_bulk_mm", "mesh.grading", "mesh.patch_factor", "mesh.wall_size_mm",
-                 "chain.striker_radius_mm"}
+        skip |= {"mesh.h_bulk_mm", "mesh.grading", "mesh.patch_factor", "mesh.patch_max_fraction",
+                 "mesh.wall_size_mm", "chain.striker_radius_mm"}
     else:
         skip.add("chain.rod_length_mm")
     if scene.contact.restitution != "table":
@@ -55,7 +55,7 @@ def _check_rod(scene: Scene) -> None:
     if scene.run.duration_us is None:
         raise SceneError("run.duration_us", 'a rod needs a duration (auto stops at the first peaks of a chain\'s '
                                             "contacts; a Taylor cylinder at 190 m/s deforms for ≈ 70 µs)")
-    for path in ("mesh.h_bulk_mm", "mesh.grading", "mesh.patch_factor", "mesh.wall_size_mm"):
+    for path in ("mesh.h_bulk_mm", "mesh.grading", "mesh.patch_factor", "mesh.patch_max_fraction", "mesh.wall_size_mm"):
         if path in scene.explicit:
             raise SceneError(path, 'not used with chain.kind = "rod" (its mesh is uniform: mesh.h_contact_mm, '
                                    "meshes/rod.py)")

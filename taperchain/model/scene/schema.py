@@ -238,6 +238,9 @@ class MeshKeys:
                                      "it touches", low=0.0, low_open=True, auto=True, solvers=FEM)
     patch_factor: float = key(3.0, "radius of the tagged contact patches / expected Hertz contact radius",
                               low=1.0, high=100.0, solvers=FEM)
+    patch_max_fraction: float = key(0.9, "largest radius of a tagged contact patch / the smaller radius of its "
+                                    "contact (the cap on mesh.patch_factor; a pancake's contact outgrows 0.9 R: "
+                                    "docs/finite_strain.md)", low=0.5, high=0.98, solvers=FEM)
     grading: float = key(0.1, "growth of the element size with distance from a contact pole, dh/dd (mm per mm; 0.1 "
                          "resolves the contact's subsurface stress, 0.3 makes it ≈ 0.5 % stiffer, docs/fem.md)",
                          low=0.0, high=1.0, low_open=True, solvers=FEM)
