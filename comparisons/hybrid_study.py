@@ -181,7 +181,7 @@ def study(out: Path, speeds=STUDY_SPEEDS, k: int = STUDY_K, runs: dict | None = 
     for v in speeds:
         settings = CU20 + [f"impact.velocity_m_s={v:g}"] + STUDY_OVERRIDES.get(v, [])
         discrete_settings = [x for x in settings if x.split("=")[0].split(".")[0] in ("chain", "walls", "impact")]
-        d, d_wall = solve(discrete_settings, "discrete")
+        d, d_wall, d_stop = solve_or_stop(discrete_settings, "discrete")
         if runs and v in runs:  # a finished run of the same scene (e.g. scenes/hybrid_cu_n20.toml at 500 m/s)
             h = Finished.read(runs[v])
             h_wall = h.cost.wall_s
@@ -192,10 +192,11 @@ def study(out: Path, speeds=STUDY_SPEEDS, k: int = STUDY_K, runs: dict | None = 
         ke_in = h.observables.KE_in_J
         extra = {}
         if law != "hertz":
-            dl, dl_wall = solve(discrete_settings + [f"contact.law={law}"], "hybrid", 0)
+            dl, dl_wall, dl_stop = solve_or_stop(discrete_settings + [f"contact.law={law}"], "hybrid", 0)
             extra = {"discrete_law": law, "E_K_discrete_law": dl.observables.E_K,
                      "F_tail_net_discrete_law_kN": dl.observables.F_tail_net_kN,
-                     "t_peak_discrete_law_us": dl.observables.t_peak_us, "wall_s_discrete_law": dl_wall}
+                     "t_peak_discrete_law_us": dl.observables.t_peak_us, "wall_s_discrete_law": dl_wall,
+                     "stopped_discrete_law": dl_stop}
         row = {"v0_m_s": v, "k": k, "hybrid_law": h_law, "E_K_hybrid": h.observables.E_K, "E_K_discrete": d.observables.E_K,
                "F_tail_net_hybrid_kN": h.observables.F_tail_net_kN, "F_tail_net_discrete_kN": d.observables.F_tail_net_kN,
                "t_peak_hybrid_us": h.observables.t_peak_us, "t_peak_discrete_us": d.observables.t_peak_us,
@@ -205,14 +206,32 @@ def study(out: Path, speeds=STUDY_SPEEDS, k: int = STUDY_K, runs: dict | None = 
                "wall_s_hybrid": h_wall, "kernel_s_hybrid": h.cost.kernel_s, "steps_hybrid": h.cost.steps,
                "elements_hybrid": h.cost.elements, "wall_s_discrete": d_wall,
                "ns_per_element_step": h.details.get("ns_per_element_step"),
-               "stopped": (h.details.get("stopped") or {}).get("reason")} | extra
+               "stopped": (h.details.get("stopped") or {}).get("reason"), "stopped_discrete": d_stop} | extra
         rows.append(row)
         v_h = h.series["velocities"]
+        d_v = d.series.get("velocities")
         np.savez_compressed(out / f"study_{v:g}.npz", t_hybrid=v_h.t_us, v_hybrid=v_h.values,
-                 t_discrete=d.series["velocities"].t_us, v_discrete=d.series["velocities"].values)
+                            t_discrete=d_v.t_us if d_v is not None else np.zeros(0),
+                            v_discrete=d_v.values if d_v is not None else np.zeros((0, 0)))
         print(json.dumps(row), flush=True)
         write_csv(out / "study.csv", merged_rows(out / "study.csv", rows))
     return rows
+
+
+def solve_or_stop(settings: list[str], kind: str, k: int | None = None) -> tuple:
+    """(run, wall seconds, None) as :func:`solve`; a run that stops (an all-discrete Hertz chain breaks down at
+    500 m/s: a small grain squeezed to nothing between its neighbours) gives (an empty run, wall, the reason)."""
+    from types import SimpleNamespace
+
+    from taperchain.errors import InstabilityError
+
+    start = time.perf_counter()
+    try:
+        run, wall = solve(settings, kind, k)
+        return run, wall, None
+    except InstabilityError as failure:
+        empty = SimpleNamespace(observables=SimpleNamespace(E_K=None, F_tail_net_kN=None, t_peak_us=None), series={})
+        return empty, time.perf_counter() - start, " ".join(str(failure).split())
 
 
 def merged_rows(path: Path, rows: list[dict]) -> list[dict]:
