@@ -170,7 +170,7 @@ def _one_contact(spec: KernelSpec):
     """
     if LAWS[spec.law] in (CONTINUUM_ELASTIC, CONTINUUM_PLASTIC):
         return _continuum_one_contact(spec)
-    return _power_one_contact(spec)
+    return _law_one_contact(spec)
 
 
 def _continuum_one_contact(spec: KernelSpec):
@@ -231,7 +231,7 @@ def _continuum_one_contact(spec: KernelSpec):
     return one_contact
 
 
-def _power_one_contact(spec: KernelSpec):
+def _law_one_contact(spec: KernelSpec):
     """The power law a·δⁿ (Hertz: n = 5/2), lossless or with ω (Walton–Braun); ω(v): :func:`_variable_one_contact`."""
     if spec.variable:
         return _variable_one_contact(spec)

@@ -204,13 +204,13 @@ def check(scene: Scene) -> None:
                                                 "row's time); remove the key")
 
 
-@lru_cache(maxsize=4096)
 def single_impact(grains: int, preload_kN: float) -> bool:
     """One or two grains (model/impact.py) not under a preload (every contact is closed at rest then: no
     single impact to time): the run records and reports its impact observables."""
     return is_impact(grains) and preload_kN == 0.0
 
 
+@lru_cache(maxsize=4096)
 def problem_of(scene: Scene) -> ChainProblem:
     """The scene as a :class:`ChainProblem` (checked; every auto resolved; refused when too costly).
 

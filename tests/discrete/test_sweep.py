@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from discrete.problem import problem_of
 from discrete.solver import solve
 from taperchain.sweeps.engine import run_sweep
 from taperchain.sweeps.grid import parse_axis
@@ -97,7 +98,10 @@ def test_rows_are_the_single_chain_solver_with_seed_materials_and_a_sidecar(tmp_
         # same kernel arithmetic (test_batch.py): equal to rounding
         assert float(r[col["E_K"]]) == pytest.approx(ref.observables.E_K, rel=1e-12)
         assert float(r[col["F_out_kN"]]) == pytest.approx(ref.observables.F_out_kN, rel=1e-12)
-        assert int(r[col["steps"]]) == ref.cost.steps
+        if problem_of(ref.scene).single_impact:   # the single run goes on to its cap for the impact observables
+            assert ref.cost.steps >= int(r[col["steps"]])
+        else:
+            assert int(r[col["steps"]]) == ref.cost.steps
         assert float(r[col["dt_us"]]) == ref.cost.dt_us
     meta = json.loads((tmp_path / "s.json").read_text())
     assert meta["command"] == ["taperchain", "sweep", "(test)"] and meta["complete"]
