@@ -158,12 +158,10 @@ def impact_every(problem: ChainProblem) -> int:
 
 def impact_of(problem: ChainProblem, t_us: np.ndarray, rec_v: np.ndarray, rec_f: np.ndarray) -> dict:
     """The impact observables (:func:`taperchain.model.impact.impact_observables`) of a one- or two-body run
-    from its records: velocities (rows, N) and forces in the kernels' layout (pairs, head wall, tail wall).
-    None under a preload (every contact is closed at rest: there is no single impact) and in adaptive runs.
-    Residual indentation where the contact can open beyond zero overlap: a continuum-plastic law or a dashpot
-    (Walton–Braun unloads to δ = 0: (1 − ω) times the loading curve)."""
-    if not problem.single_impact:
-        return dict.fromkeys(impact.IMPACT_OBSERVABLES)
+    from its records: velocities (rows, N) and forces in the kernels' layout (pairs, head wall, tail wall), for
+    a problem with ``single_impact`` (the caller's to check: under a preload every contact is closed at rest,
+    and there is no single impact). Residual indentation where the contact can open beyond zero overlap: a
+    continuum-plastic law or a dashpot (Walton–Braun unloads to δ = 0: (1 − ω) times the loading curve)."""
     n = problem.chain.grains
     forces = np.column_stack((rec_f[:, n - 1], rec_f[:, :n - 1], rec_f[:, n]))   # chain order
     contacts = tuple((i - 1, i) for i in range(n + 1))   # head wall, pairs, tail wall

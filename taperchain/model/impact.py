@@ -89,12 +89,12 @@ def impact_observables(record: ImpactRecord, *, plastic: bool) -> dict:
     out = dict.fromkeys(IMPACT_OBSERVABLES)
     t = np.asarray(record.t_us, dtype=float)
     force = np.asarray(record.force_kN, dtype=float).reshape(len(t), len(record.contacts))
-    starts = [first_contact(t, force[:, k])[0] for k in range(len(record.contacts))]
-    closing = [(on, k) for k, on in enumerate(starts) if on is not None]
+    events = [first_contact(t, force[:, k]) for k in range(len(record.contacts))]
+    closing = [(on, k) for k, (on, _) in enumerate(events) if on is not None]
     if not closing:
         return out
     t_on, k = min(closing)
-    _, t_off = first_contact(t, force[:, k])
+    t_off = events[k][1]
     i_on = int(np.searchsorted(t, t_on))
     if t_off is None:
         out["F_max_kN"] = float(np.max(np.abs(force[i_on:, k])))
