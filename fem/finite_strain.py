@@ -84,6 +84,23 @@ def auto_finite_strain(material, plasticity: str, v_m_s: float) -> bool:
     return predicted_plastic_strain(material, law.code, law.params, v_m_s) >= AUTO_STRAIN
 
 
+def patch_need_mm(problem, radius_mm: float) -> tuple[float, float]:
+    """(the contact patch radius finite strain needs, the predicted plastic contact radius) in mm, at a contact
+    whose smaller sphere has radius ``radius_mm``: a = a/R·r from :func:`predicted_contact` (the flow law
+    without its rate term) at the impact speed, the need capped at the largest patch the mesher makes,
+    mesh.patch_max_fraction·r (a patch reaching further would take in the sphere's far side)."""
+    from .flow_stress import flow_law
+
+    law = flow_law(problem.material, problem.effects.plasticity, rate=False)
+    a_mm = predicted_contact(problem.material, law.code, law.params, problem.velocity_m_s)[1] * radius_mm
+    return min(a_mm, problem.mesh.patch_max_fraction * radius_mm), a_mm
+
+
+def patch_too_small(patch_mm: float, need_mm: float) -> bool:
+    """A patch short of the need (:func:`patch_need_mm`), to rounding."""
+    return patch_mm < need_mm * (1.0 - 1e-9)
+
+
 #: Below this |x| atanh(x) is its series to x⁹ (the next term, x¹¹/11, is < 1e-18 x there).
 ATANH_SERIES = 0.02
 

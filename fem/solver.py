@@ -170,32 +170,29 @@ def check_contact_resolution(problem: FemProblem) -> None:
 
 
 def check_patches(problem: FemProblem) -> None:
-    """With finite strain, refuse contact patches smaller than the predicted plastic contact radius
-    (:func:`fem.finite_strain.predicted_contact`, a/R times the smaller radius of the contact) or, when
-    that is beyond the largest patch the mesher makes (mesh.patch_max_fraction·R), smaller than that largest patch."""
+    """With finite strain, refuse contact patches short of what the contact needs
+    (:func:`fem.finite_strain.patch_need_mm`: the predicted plastic contact radius, capped at the largest
+    patch the mesher makes)."""
     from meshes.sizing import plan_mesh
 
-    from .finite_strain import predicted_contact
-    from .flow_stress import flow_law
+    from .finite_strain import patch_need_mm, patch_too_small
 
     if not problem.effects.plastic:
         return
-    law = flow_law(problem.material, problem.effects.plasticity, rate=False)
-    _, a_over_r = predicted_contact(problem.material, law.code, law.params, problem.velocity_m_s)
-    short = []  # (the patch factor a contact needs, the contact, its radius): all of them, so one line says enough
+    short = []  # (the patch factor a contact needs, the contact, its plastic radius): all, so one line says enough
     for c in plan_mesh(mesh_request(problem)).contacts:
         if c.kind == "none":
             continue
-        radius = min(problem.radii_mm[g] for g in (c.left, c.right) if 0 <= g < problem.spheres)
-        need = min(a_over_r * radius, problem.mesh.patch_max_fraction * radius)
-        if c.patch_mm < need * (1.0 - 1e-9):
-            short.append((need / c.radius_mm, c, radius))
+        need, plastic_mm = patch_need_mm(problem, min(problem.radii_mm[g] for g in (c.left, c.right)
+                                                      if 0 <= g < problem.spheres))
+        if patch_too_small(c.patch_mm, need):
+            short.append((need / c.radius_mm, c, plastic_mm))
     if short:
-        factor, c, radius = max(short, key=lambda item: item[0])
+        factor, c, plastic_mm = max(short, key=lambda item: item[0])
         more = f" (the most of {len(short)} contacts)" if len(short) > 1 else ""
         raise SceneError("mesh.patch_factor", f"= {problem.mesh.patch_factor:g} tags {c.patch_mm:.3g} mm patches at "
                          f"{_contact_name(c.left, c.right, problem.body)}, but finite strain at "
-                         f"{problem.velocity_m_s:g} m/s predicts a {a_over_r * radius:.3g} mm plastic contact "
+                         f"{problem.velocity_m_s:g} m/s predicts a {plastic_mm:.3g} mm plastic contact "
                          f"radius; needs ≥ {math.ceil(factor * 10) / 10:g}{more}")
 
 

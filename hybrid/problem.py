@@ -121,15 +121,11 @@ def _check_interface(problem) -> None:
                          f"{2.0 * site.radius_mm:.3g} mm Hertz contact of FEM sphere {k} and grain {k + 1} at "
                          f"{problem.velocity_m_s:g} m/s; needs ≥ {MIN_ELEMENTS_ACROSS_CONTACT:g}")
     if problem.effects.finite_strain and problem.effects.plastic:
-        from fem.finite_strain import predicted_contact
-        from fem.flow_stress import flow_law
+        from fem.finite_strain import patch_need_mm, patch_too_small
 
-        law = flow_law(problem.material, problem.effects.plasticity, rate=False)
-        _, a_over_r = predicted_contact(problem.material, law.code, law.params, problem.velocity_m_s)
-        radius = min(problem.radii_mm[-1], problem.body.tail_grain_mm)
-        need = min(a_over_r * radius, problem.mesh.patch_max_fraction * radius)
-        if site.patch_mm < need * (1.0 - 1e-9):
+        need, plastic_mm = patch_need_mm(problem, min(problem.radii_mm[-1], problem.body.tail_grain_mm))
+        if patch_too_small(site.patch_mm, need):
             raise SceneError("mesh.patch_factor", f"= {problem.mesh.patch_factor:g} tags a {site.patch_mm:.3g} mm "
                              f"patch at the interface of FEM sphere {k} and grain {k + 1}, but finite strain at "
-                             f"{problem.velocity_m_s:g} m/s predicts a {a_over_r * radius:.3g} mm plastic contact "
+                             f"{problem.velocity_m_s:g} m/s predicts a {plastic_mm:.3g} mm plastic contact "
                              f"radius; needs ≥ {need / site.radius_mm:.2g}")

@@ -86,6 +86,9 @@ BAD = [
     (["--set", "solver.kind=hybrid", "--set", "outputs.series=['positions']"], "outputs.series", "not recorded by the hybrid solver"),
     (["--set", "solver.kind=hybrid", "--set", "contact.law=continuum-elastic", "--set", "hybrid.finite_grain=false"],
      "hybrid.finite_grain", 'applies to contact.law = "hertz" only'),
+    (["--set", "solver.kind=hybrid", "--set", "hybrid.fem_spheres=1", "--set", "walls.head=none", "--set", "chain.material=Cu",
+      "--set", "effects.plasticity=johnson-cook", "--set", "effects.finite_strain=true", "--set", "mesh.patch_factor=1",
+      "--set", "impact.velocity_m_s=100"], "mesh.patch_factor", "patch at the interface of FEM sphere 1 and grain 2"),
 ]
 
 
