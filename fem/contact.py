@@ -209,13 +209,13 @@ class PenaltyContact:
         np.add(self.exchange.coords, self.u, out=self.x)
         if self.grids is None or ck.moved_beyond(self.x, self.x_build, 0.5 * self.skin):  # (NaN: True)
             self.check_state()
-            self.grids = ck.build_grids(self.x, self.kinds, self.facet_ptr, self.facets, self.d_search,
-                                        self.skin) + (self.edge,)
+            self.grids = ck.build_grids(self.x, self.kinds, self.facet_ptr, self.facets, self.d_search, self.skin)
             self.x_build[:] = self.x
             self.rebuilds += 1
         ck.contact_forces(self.x, self.kinds, self.mine, self.eps, self.d_search, self.sign, self.plane_z,
                           self.plane_normal, self.slave_ptr, self.slave_nodes, self.slave_area, self.facet_ptr,
-                          self.facets, self.grids, self.force, self.pass_stats, self.mu, self.anchor, self.stuck)
+                          self.facets, self.grids, self.edge, self.force, self.pass_stats, self.mu, self.anchor,
+                          self.stuck)
         self._request = None
         if self.comm.size > 1:
             n = self.force.size

@@ -141,8 +141,7 @@ def build_grids(x, kinds, facet_ptr, facets, d_search, skin):
 
     Returns params (P, 8) (see G_*), bin_ptr (P + 1,) first global bin of each pass,
     bin_start (B + 1,) and members (M,) the facets of each global bin (CSR), bin_z (B, 2) the
-    axial range of each bin's boxes, and boxes (F, 6) of every facet. (:func:`contact_forces` takes these
-    with the master surfaces' free-boundary nodes appended: fem/contact.py's ``free_boundary_nodes``.)
+    axial range of each bin's boxes, and boxes (F, 6) of every facet.
     """
     bs = x.shape[1]
     passes = len(kinds)
@@ -508,14 +507,14 @@ def moved_beyond(x, x_build, limit):
 
 @numba.njit(cache=True)
 def contact_forces(x, kinds, mine, eps, d_search, sign, plane_z, plane_normal, slave_ptr, slave_nodes,
-                   slave_area, facet_ptr, facets, grids, force, pass_stats, mu, anchor, stuck):
+                   slave_area, facet_ptr, facets, grids, edge, force, pass_stats, mu, anchor, stuck):
     """The passes q with mine[q]: force (n_patch, bs) and pass_stats (n_passes, N_STATS) are overwritten
     (zero for the passes of other ranks, so that a sum over the ranks completes both). A plane pass with
     mu[q] > 0 has friction (:func:`node_plane_friction_pass`, its stick points in the rows of anchor and
     stuck that match its slaves).
-    grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes) and edge, the
+    grids: the tuple of :func:`build_grids` (params, bin_ptr, bin_start, members, bin_z, boxes); edge: the
     master surfaces' free-boundary nodes (n_patch,) (fem/contact.py: ``free_boundary_nodes``)."""
-    params, bin_ptr, bin_start, members, bin_z, boxes, edge = grids
+    params, bin_ptr, bin_start, members, bin_z, boxes = grids
     force[:] = 0.0
     pass_stats[:] = 0.0
     for q in range(len(kinds)):

@@ -74,10 +74,10 @@ def facet_pass(x, slaves, facets, d_search: float):
     d = np.array([d_search])
     edge = np.zeros(len(x), dtype=np.bool_)  # the facets' own ends are free (no axis or mirror plane here)
     ck.free_boundary(facets, edge)
-    grids = ck.build_grids(x, kinds, facet_ptr, facets, d, float(d_search)) + (edge,)
+    grids = ck.build_grids(x, kinds, facet_ptr, facets, d, float(d_search))
     force = np.zeros_like(x)
     stats = np.zeros((1, ck.N_STATS))
     ck.contact_forces(x, kinds, np.array([True]), np.array([1.0]), d, np.array([1.0]), np.zeros(1), np.zeros(1),
-                      slave_ptr, slaves, np.ones(len(slaves)), facet_ptr, facets, grids, force, stats, np.zeros(1),
+                      slave_ptr, slaves, np.ones(len(slaves)), facet_ptr, facets, grids, edge, force, stats, np.zeros(1),
                       np.zeros((len(slaves), x.shape[1])), np.zeros(len(slaves), dtype=np.bool_))
     return force, stats[0]
