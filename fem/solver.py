@@ -42,7 +42,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from taperchain.errors import InstabilityError, SceneError
+from taperchain.errors import InstabilityError, SceneError, shown_down
 from taperchain.model import hertz
 from taperchain.model.events import first_contact
 from taperchain.model.run import Run, Series, force_column
@@ -163,10 +163,10 @@ def check_contact_resolution(problem: FemProblem) -> None:
             capped = "" if given is None or c.h_mm >= given else \
                 (f"= {given:g} mm is capped at the bulk size of the grain{'s' if c.left >= 0 and c.right < problem.spheres else ''} "
                  f"it meshes (mesh.h_bulk_mm, auto R/16 in 2-D, R/6 in 3-D): ")
-            raise SceneError("mesh.h_contact_mm", f"{capped}{c.h_mm:.4g} mm puts {across:.2g} elements across the "
-                             f"{2.0 * c.radius_mm:.3g} mm Hertz contact of {name} at "
+            raise SceneError("mesh.h_contact_mm", f"{capped}{c.h_mm:.4g} mm puts {shown_down(across)} elements across "
+                             f"the {2.0 * c.radius_mm:.3g} mm Hertz contact of {name} at "
                              f"{problem.velocity_m_s:g} m/s; needs ≥ {MIN_ELEMENTS_ACROSS_CONTACT:g} "
-                             f"(h ≤ {need:.3g} mm; auto gives a/10)")
+                             f"(h ≤ {shown_down(need)} mm; auto gives a/10)")
 
 
 def check_patches(problem: FemProblem) -> None:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from taperchain.errors import SceneError
+from taperchain.errors import SceneError, shown_down
 from taperchain.model.body import SphereChain
 from taperchain.model.options import Wall
 from taperchain.model.scene import SERIES_OF, Scene, chain_of
@@ -117,7 +117,7 @@ def _check_interface(problem) -> None:
     across = 2.0 * site.radius_mm / site.h_mm
     k = problem.spheres
     if across < MIN_ELEMENTS_ACROSS_CONTACT:
-        raise SceneError("mesh.h_contact_mm", f"{site.h_mm:.4g} mm puts {across:.2g} elements across the "
+        raise SceneError("mesh.h_contact_mm", f"{site.h_mm:.4g} mm puts {shown_down(across)} elements across the "
                          f"{2.0 * site.radius_mm:.3g} mm Hertz contact of FEM sphere {k} and grain {k + 1} at "
                          f"{problem.velocity_m_s:g} m/s; needs ≥ {MIN_ELEMENTS_ACROSS_CONTACT:g}")
     if problem.effects.finite_strain and problem.effects.plastic:

@@ -1,4 +1,5 @@
 """Errors a user can fix: each carries the offending key and prints as one line."""
+import math
 
 #: A value echoed in an error is cut to this many characters (a 100 000-character string stays one short line).
 SHOWN_CHARACTERS = 60
@@ -10,6 +11,20 @@ def shown(value) -> str:
     if len(text) <= SHOWN_CHARACTERS:
         return text
     return f"{text[:SHOWN_CHARACTERS]}… ({len(text):,} characters)"
+
+
+def shown_down(x: float, digits: int = 3) -> str:
+    """``x`` to ``digits`` significant digits, rounded down, for a message that sets it against a bound above it.
+
+    ``f"{x:.3g}"`` rounds to nearest: 4.997 elements across a contact that needs ≥ 5 would print as
+    "puts 5 elements …; needs ≥ 5", and a largest allowed size 0.019127 mm could print as one the user's
+    0.01913 mm is within. Rounded down, a count below its bound prints below it (4.99), and a size
+    within the printed limit is within the true one."""
+    text = f"{x:.{digits}g}"
+    if not (math.isfinite(x) and x > 0.0) or float(text) <= x:
+        return text
+    unit = 10.0 ** (math.floor(math.log10(x)) - digits + 1)  # one in the last shown digit
+    return f"{math.floor(x / unit) * unit:.{digits}g}"
 
 
 class SceneError(ValueError):

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from taperchain.cli import COMMANDS, main
+from taperchain.errors import shown_down
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
@@ -89,3 +90,12 @@ def test_a_scene_file_that_cannot_be_read_is_named(tmp_path, capsys):
     assert main(["run", str(loop)]) == 2
     err = capsys.readouterr().err
     assert "loop.toml" in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("x", [4.997, 4.9995, 4.95, 9.9999, 0.019127, 0.0191, 0.00412, 999.96, 5.0, 1e-300, 1.7e308])
+def test_a_number_set_against_a_bound_above_it_is_never_printed_above_itself(x):
+    """shown_down, for "puts 4.99 elements …; needs ≥ 5" and "h ≤ 0.0191 mm": never above x, and within one unit
+    of its last digit (3 significant digits)."""
+    text = shown_down(x)
+    assert float(text) <= x
+    assert x - float(text) <= 1.0001e-2 * x
