@@ -18,6 +18,10 @@ decorated chains, q = 0 … 0.3, n = 2.5 … 10, N = 8 … 500. (Chains crushed
 before their first peak, survey.py, take longer: there the estimate is short
 by 2–2.5×, and the run stops at the crush anyway.)
 
+A one- or two-body scene (a single impact, model/impact.py) runs its whole duration instead, an auto one
+AUTO_DURATION_CONTACTS_PER_GRAIN contact times per body (problem.py), so that its contact opens and its
+bodies part: its T is that duration.
+
 The fixed step runs T/dt steps. The adaptive one (adaptive.py) runs about
 C_A/fraction steps per stage of the pulse (each stage at its own contact
 time), C_A = 2.5 (measured: 0.34–1.5 of it). Wall time = steps × grains × the
@@ -139,7 +143,9 @@ def ns_per_grain_step(exponent: float, *, lossy: bool, integrator: str, law: str
 def estimate(problem, *, recording: bool = False, record_columns: int = 0) -> Estimate:
     """The cost of a :class:`~discrete.problem.ChainProblem` (fixed or adaptive)."""
     chain, dt = problem.chain, problem.dt_us
-    if problem.stop_at_peaks or not recording:
+    # the kernel stops at the first peaks when the run does, or when it records nothing (driver.kernel_spec); a
+    # single impact always records its bodies' velocities and force (solver.FixedRecords) and runs its duration
+    if problem.stop_at_peaks or not (recording or getattr(problem, "single_impact", False)):
         t_peak = first_peak_time_us(chain, problem.v0_mm_us, problem.exponent)
         t = min(problem.duration_us, t_peak) if t_peak > 0 else problem.duration_us
     else:

@@ -408,8 +408,11 @@ def refuse_if_costly(scene: Scene, problem: ChainProblem) -> None:
     stepping = problem.stepping
     if stepping == "fixed":
         limit = shortest_contact(problem.chain, problem.v0_mm_us, problem.exponent)
+        until = (f"the first tail peak is expected after ≈ {cost.t_us:.3g} µs" if cost.t_us < problem.duration_us
+                 else f"it runs its whole duration, {cost.t_us:.3g} µs (run.duration_us"
+                      + (", auto: a single impact's bodies must part)" if problem.single_impact else ")"))
         why = (f"the fixed step {problem.dt_us:.3g} µs is {problem.fraction:.3g} of the shortest contact time, "
-               f"{limit}, and the first tail peak is expected after ≈ {cost.t_us:.3g} µs")
+               f"{limit}, and {until}")
     else:
         why = (f"the adaptive step is {problem.fraction:.3g} of each active contact time, for ≈ {cost.t_us:.3g} µs "
                f"over {problem.chain.grains} grains")

@@ -47,6 +47,27 @@ def test_the_first_peak_estimate_is_within_a_factor_of_two(overrides):
     assert 0.5 < actual / first_peak_time_us(p.chain, p.v0_mm_us, p.exponent) < 2.0
 
 
+PAIR = ("chain.kind=custom", "chain.radii_mm=[1.0, 11.58]", "chain.material=SiC", "impact.velocity_m_s=0.07943")
+
+
+@pytest.mark.parametrize("overrides", [PAIR, (*PAIR, "walls.head=rigid", "walls.tail=elastic", "contact.restitution=0.5"),
+                                       ("chain.grains=1", "walls.tail=rigid", "impact.velocity_m_s=3")])
+def test_a_single_impact_is_estimated_to_the_end_of_its_duration(overrides):
+    # a one- or two-body run records its impact and runs its whole (auto) duration, not to the first peaks: the
+    # fuzzing's long profile found a pair estimated at 7217 steps that ran 2e7 (its run.max_steps)
+    s = scene(*overrides)
+    from discrete.solver import estimate
+    assert solve(s).cost.steps == pytest.approx(estimate(s).steps, abs=1)
+
+
+def test_a_single_impact_beyond_max_steps_is_refused_before_it_runs():
+    with pytest.raises(SceneError) as info:
+        problem_of(scene(*PAIR, "contact.exponent=2.0", "walls.head=rigid", "walls.tail=elastic",
+                         "run.contact_time_fraction=0.0001", "run.max_steps=20000000"))
+    assert info.value.key == "run.max_steps"
+    assert "it runs its whole duration" in str(info.value) and "a single impact's bodies must part" in str(info.value)
+
+
 def test_radii_beyond_double_precision_are_refused_up_front():
     with pytest.raises(SceneError) as info:
         problem_of(scene("chain.grains=10000"))
