@@ -16,6 +16,7 @@ from hypothesis import settings
 from hypothesis import strategies as st
 
 from taperchain.cli import main
+from taperchain.errors import shown_down
 from taperchain.model import hertz
 from taperchain.model.materials import MATERIALS
 
@@ -131,10 +132,18 @@ def discrete_scenes(draw) -> dict:
     return s
 
 
-def _contact_radius_mm(material, radius_mm: float, v_m_s: float, wall: str) -> float:
-    if wall == "none":
-        return hertz.sphere_pair(material, radius_mm, radius_mm, v_m_s / 1000.0).radius_mm
-    return hertz.sphere_on_wall(material, radius_mm, v_m_s / 1000.0, wall=wall).radius_mm
+def _smallest_contact_radius_mm(scene: dict) -> float:
+    """The smallest expected Hertz contact radius a of the scene's meshed contacts, as the FEM's refusal of a
+    coarse contact mesh computes it (:func:`meshes.sizing.plan_mesh`: each contact at the impact speed, with the
+    tapered grain's own radius). Only the geometry's keys are loaded (a SiC scene with plasticity is refused by
+    the scene layer, later, as the property wants); the sizes planned with, the smallest radius, do not change a."""
+    from meshes.sizing import MeshRequest, plan_mesh
+    from taperchain.model.scene import chain_of, load_scene
+
+    geometry = {k: v for k, v in scene.items() if k.split(".")[0] in ("solver", "chain", "impact", "walls", "mesh")}
+    r_min = float(chain_of(load_scene(None, overrides(geometry))).radii_mm.min())
+    probe = load_scene(None, overrides(geometry | {"mesh.h_contact_mm": r_min, "mesh.h_bulk_mm": r_min}))
+    return min(c.radius_mm for c in plan_mesh(MeshRequest.of(probe)).contacts if c.refined)
 
 
 @st.composite
@@ -173,9 +182,11 @@ def fem_scenes(draw) -> dict:
     if dim == 2 and plasticity != "none" and draw(st.booleans()):
         s["effects.finite_strain"] = True
     mat = material_of(load_scene(None, overrides({"chain.material": material})))
-    a = _contact_radius_mm(mat, radius, v, s["walls.tail"] if grains == 1 else "none")
+    a = _smallest_contact_radius_mm(s)
+    # elements across the smallest contact's diameter 2a: 5 is the FEM's least (fem/solver.py), drawn at that
+    # edge, so h is rounded down (to nearest, 4.997 elements would be refused)
     per_a = draw(st.sampled_from([5.0, 6.0, 8.0] if dim == 2 else [5.0]))
-    s["mesh.h_contact_mm"] = float(f"{2.0 * a / per_a:.4g}")
+    s["mesh.h_contact_mm"] = float(shown_down(2.0 * a / per_a, 4))
     s["mesh.h_bulk_mm"] = float(f"{radius / draw(st.sampled_from([4.0, 6.0] if dim == 2 else [3.0])):.4g}")
     t_c = hertz.sphere_on_wall(mat, radius, v / 1000.0, wall="rigid").t_c_us
     s["run.duration_us"] = float(f"{t_c * draw(st.sampled_from([0.3, 0.6, 1.2])):.4g}")

@@ -7,6 +7,7 @@ The falsifying example prints as the command line that reproduces it (``note``).
 """
 import json
 import math
+import re
 
 from fuzz_strategies import command_line, discrete_scenes, examples, fem_scenes, overrides, run_cli
 from hypothesis import event, given, note, settings
@@ -25,6 +26,14 @@ STEPS_OVER_ESTIMATE = 4.0
 SILENT_S = 2.0
 
 
+def outcome(message: str) -> str:
+    """A refusal's key, or a stop's kind, place and reason with its numbers as #, so that the statistics
+    (``--hypothesis-show-statistics``) count alike stops together."""
+    if message.split(":")[0].count(".") == 1 and " " not in message.split(":")[0]:  # "section.key: …", a refusal
+        return message.split(":")[0]
+    return re.sub(r"\d[\d.e+-]*", "#", message.split(";")[0])[:100]
+
+
 def check_outcome(scene: dict, code: int, out: str, err: str, *, tolerance: float) -> dict | None:
     """Assert one of the outcomes; the summary of a finished run, None for a refused or stopped one."""
     note(command_line(scene))
@@ -36,7 +45,7 @@ def check_outcome(scene: dict, code: int, out: str, err: str, *, tolerance: floa
     errors = [line for line in lines if line.startswith("taperchain: error: ")]
     if code != 0:
         assert len(errors) == 1 and out == "", (errors, out)
-        event(f"exit {code}: {errors[0].removeprefix('taperchain: error: ').split(':')[0][:40]}")
+        event(f"exit {code}: {outcome(errors[0].removeprefix('taperchain: error: '))}")
         return None
     event("exit 0")
     assert errors == []
@@ -55,6 +64,8 @@ def check_outcome(scene: dict, code: int, out: str, err: str, *, tolerance: floa
         per_step_s = estimated_s / estimated_steps
         allowed = max(STEPS_OVER_ESTIMATE * estimated_steps, SILENT_S / per_step_s)
         assert summary["steps"] <= allowed, (summary["steps"], estimated_steps, estimated_s)
+        if summary["steps"] > STEPS_OVER_ESTIMATE * estimated_steps:  # allowed, but counted in the statistics
+            event(f"steps > {STEPS_OVER_ESTIMATE:g}× the estimate, under {SILENT_S:g} s of estimated work")
     return summary
 
 
