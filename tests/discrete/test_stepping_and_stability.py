@@ -68,6 +68,18 @@ def test_a_single_impact_beyond_max_steps_is_refused_before_it_runs():
     assert "it runs its whole duration" in str(info.value) and "a single impact's bodies must part" in str(info.value)
 
 
+@pytest.mark.xfail(strict=True, reason="open (docs/hard_cases.md, Fuzzed): a tail that never peaks above the detection "
+                                      "threshold runs on past its estimate, at the finest adaptive step next to a wall")
+def test_a_chain_whose_tail_never_peaks_keeps_within_four_times_its_estimated_steps():
+    # found by the long fuzzing profile (2e7 steps run against 9e4 estimated, 4.8 s in the kernel); here cut at
+    # run.max_steps = 2e6, which it reaches at t = 544 µs, before the 653 µs it estimates for the first peaks
+    s = scene("chain.grains=25", "chain.taper=0.269", "chain.head_radius_mm=30.1", "chain.material=steel",
+              "material.density_kg_m3=10000", "impact.velocity_m_s=0.02457", "walls.head=rigid", "walls.tail=rigid",
+              "run.stepping=adaptive", "run.max_steps=2000000")
+    from discrete.solver import estimate
+    assert solve(s).cost.steps <= 4.0 * estimate(s).steps
+
+
 def test_radii_beyond_double_precision_are_refused_up_front():
     with pytest.raises(SceneError) as info:
         problem_of(scene("chain.grains=10000"))
