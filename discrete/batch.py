@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import hashlib
 import time
+import types
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -68,8 +69,8 @@ from taperchain.model.run import Observables
 
 from . import events as EV
 from . import kernel as K
-from .contact_law import (DAMPING, LAWS, NO_DAMPING, contact, law_form, open_below, table_omega, turns,
-                          variable_contact)
+from .contact_law import (DAMPING, LAWS, NO_DAMPING, contact_of, law_form, open_below, table_omega, turns,
+                          variable_contact_of)
 from .events import (arrives, found_flags, initial_events, peaks_known, power_turns, push_turns, tail_events,
                      velocity_turns)
 from .restitution import may_turn, seed_factor
@@ -98,7 +99,7 @@ FIELDS = F_HS + 9
 # in P2 (a damped kernel is never lossy), the preload's tail-wall offset Δ in
 # the parameter row's U (it has no grain).
 F_C, F_OFF = F_P2, F_U
-# ω(v) (contact_law.variable_contact; Verlet only, so the Yoshida sub-steps' slots are free): a
+# ω(v) (contact_law.variable_contact_of; Verlet only, so the Yoshida sub-steps' slots are free): a
 # contact's largest approach speed since closing, 1/dt and its speed scale; its own 1 − ω in KEEP.
 F_VMAX, F_INVH, F_SCALE = F_HS + 3, F_HS + 4, F_HS + 5
 # per-lane event rows, after the single-chain kernel's EV_* layout
@@ -230,25 +231,32 @@ NO_TABLES = np.zeros((4, 1))
 _ONE = np.uint64(W)
 
 
-@numba.njit(inline="always")
-def _contact(S, r, d, l, law, form, m_exp, lossy, located, correct, floor, damping, rate):
-    """Force of the contact stored in row ``r`` at overlap d: the shared law (contact_law.py).
+@lru_cache(maxsize=None)
+def _contact_of(law, form, lossy, located, correct, damping):
+    """``contact(S, r, d, l, m_exp, floor, rate)``: the force of the contact stored in row ``r`` at
+    overlap d, the shared law (contact_law.contact_of) with these compile-time constants.
 
     Its restitution history lives in the row's P (both switches), P2 and PHI
     (the located switch) slots (restitution.py); ``correct`` applies the located
     switch's turn correction (False where no lane turns). Damped: its dashpot
     in the C slot, ``rate`` = δ̇.
     """
-    p1 = S[r + _P + l]
-    c = S[r + _C + l] if damping != NO_DAMPING else 0.0
-    f, dd, new, _ = contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l],
-                            law, form, m_exp, floor, lossy, correct, damping, c, rate)
-    if lossy:
-        if located:
-            S[r + _P2 + l] = p1
-            S[r + _PHI + l] = new
-        S[r + _P + l] = dd
-    return f
+    law_at = contact_of(law, form, lossy, correct, damping)
+
+    @numba.njit(inline="always")
+    def contact(S, r, d, l, m_exp, floor, rate):
+        p1 = S[r + _P + l]
+        c = S[r + _C + l] if damping != NO_DAMPING else 0.0
+        f, dd, new, _ = law_at(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l], m_exp, floor,
+                               c, rate)
+        if lossy:
+            if located:
+                S[r + _P2 + l] = p1
+                S[r + _PHI + l] = new
+            S[r + _P + l] = dd
+        return f
+
+    return contact
 
 
 @numba.njit(inline="always")
@@ -285,38 +293,44 @@ def _predicted(S, q, l, hk):
     return S[q + _V + l] + S[q + hk + l] * S[q + _A + l]
 
 
-@numba.njit(inline="always")
-def _initial_forces(S, base, n, law, form, m_exp, floor, damping, width):
-    """The solver's force evaluation at t = 0 (kernel.accelerations): every row's A from the initial state.
+@lru_cache(maxsize=None)
+def _initial_forces_of(law, form, damping):
+    """``initial(S, base, n, m_exp, floor, width)``: the solver's force evaluation at t = 0
+    (kernel.accelerations), every row's A from the initial state.
 
     Only preloaded blocks need it (elsewhere every force is 0 at t = 0).
     The rates are v_i − v_{i+1} (nothing predicted at rest).
     """
-    p = base
-    r = base + _ROW
-    for lane in range(width):
-        l = np.uint64(lane)
-        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, law, form, m_exp, False, False, False, floor, damping,
-                                  -S[r + _V + l])
-    for i in range(n - 1):
-        q = r + _ROW
+    contact = _contact_of(law, form, False, False, False, damping)
+
+    @numba.njit(inline="always")
+    def initial(S, base, n, m_exp, floor, width):
+        p = base
+        r = base + _ROW
         for lane in range(width):
             l = np.uint64(lane)
-            f = _contact(S, r, S[r + _U + l] - S[q + _U + l], l, law, form, m_exp, False, False, False, floor, damping,
-                         S[r + _V + l] - S[q + _V + l])
+            S[r + _FL + l] = contact(S, p, -S[r + _U + l], l, m_exp, floor, -S[r + _V + l])
+        for i in range(n - 1):
+            q = r + _ROW
+            for lane in range(width):
+                l = np.uint64(lane)
+                f = contact(S, r, S[r + _U + l] - S[q + _U + l], l, m_exp, floor, S[r + _V + l] - S[q + _V + l])
+                S[r + _A + l] = acceleration(S[r + _FL + l], f, S[r + _M + l])
+                S[q + _FL + l] = f
+            r = q
+        for lane in range(width):
+            l = np.uint64(lane)
+            f = contact(S, r, S[r + _U + l] + S[base + _OFF + l], l, m_exp, floor, S[r + _V + l])
             S[r + _A + l] = acceleration(S[r + _FL + l], f, S[r + _M + l])
-            S[q + _FL + l] = f
-        r = q
-    for lane in range(width):
-        l = np.uint64(lane)
-        f = _contact(S, r, S[r + _U + l] + S[base + _OFF + l], l, law, form, m_exp, False, False, False, floor, damping,
-                     S[r + _V + l])
-        S[r + _A + l] = acceleration(S[r + _FL + l], f, S[r + _M + l])
+
+    return initial
 
 
-@numba.njit(inline="always")
-def _sweep_block(S, base, n, hs, front, law, form, m_exp, lossy, located, floor, width, damping, preload):
-    """One Verlet (sub)step of the W chains of the block at ``S[base:]``.
+@lru_cache(maxsize=None)
+def _sweep_of(law, form, lossy, located, damping, preload):
+    """``sweep(S, base, n, hs, front, m_exp, floor, width, tables)``: one Verlet (sub)step of the W chains
+    of the block at ``S[base:]``, for these compile-time constants (``tables`` is not read: the signature of
+    :func:`_variable_sweep_of`'s sweep).
 
     Per row i: drift row i+1 (u += s·v + s²/2·a, v += s/2·a), the force f of
     pair (i, i+1), then a_i = (f_{i−1} − f)/m_i and v_i += s/2·a_i — the
@@ -327,22 +341,67 @@ def _sweep_block(S, base, n, hs, front, law, form, m_exp, lossy, located, floor,
     Damped (``damping``): each contact's rate from the predicted velocities
     (:func:`_predicted`); ``preload``: the tail wall's overlap is u + Δ.
     """
-    hh = hs + _ONE
-    hk = hs + _ONE + _ONE
     damped = damping != NO_DAMPING
-    p = base              # parameter row: the head wall
-    r = base + _ROW       # row 0
-    for lane in range(width):
-        l = np.uint64(lane)
-        _drift(S, r, r, l, hs, hh, hk)
-        rate = -_predicted(S, r, l, hk) if damped else 0.0
-        S[r + _FL + l] = _contact(S, p, -S[r + _U + l], l, law, form, m_exp, lossy, located, located, floor, damping,
-                                  rate)
-    for i in range(front):
-        q = r + _ROW
-        if located:
-            # two passes: the overlaps first, so that the located switch's
-            # division is paid only in the rare rows where a contact turns
+    contact = _contact_of(law, form, lossy, located, located, damping)
+    if located:
+        rows = _located_rows_of(law, form)
+    else:
+        rows = _rows_of(contact, damped)
+
+    @numba.njit(inline="always")
+    def sweep(S, base, n, hs, front, m_exp, floor, width, tables):
+        hh = hs + _ONE
+        hk = hs + _ONE + _ONE
+        p = base              # parameter row: the head wall
+        r = base + _ROW       # row 0
+        for lane in range(width):
+            l = np.uint64(lane)
+            _drift(S, r, r, l, hs, hh, hk)
+            rate = -_predicted(S, r, l, hk) if damped else 0.0
+            S[r + _FL + l] = contact(S, p, -S[r + _U + l], l, m_exp, floor, rate)
+        r = rows(S, r, front, hs, hh, hk, m_exp, floor, width)
+        if front == n - 1:
+            for lane in range(width):
+                l = np.uint64(lane)
+                rate = _predicted(S, r, l, hk) if damped else 0.0
+                d = S[r + _U + l] + S[base + _OFF + l] if preload else S[r + _U + l]
+                _last_kick(S, r, l, hk, contact(S, r, d, l, m_exp, floor, rate))
+            return front
+        return _advance_front(S, r, hk, front, width)
+
+    return sweep
+
+
+@lru_cache(maxsize=None)
+def _rows_of(contact, damped):
+    """``rows(S, r, front, hs, hh, hk, m_exp, floor, width)``: the pairs of rows r … r + front of a sweep, one
+    pass per row (drift, force, kick); returns the last row."""
+    @numba.njit(inline="always")
+    def rows(S, r, front, hs, hh, hk, m_exp, floor, width):
+        for i in range(front):
+            q = r + _ROW
+            for lane in range(width):
+                l = np.uint64(lane)
+                u1 = _drift(S, q, r, l, hs, hh, hk)
+                rate = _predicted(S, r, l, hk) - _predicted(S, q, l, hk) if damped else 0.0
+                _kick(S, r, q, l, hk, contact(S, r, S[r + _U + l] - u1, l, m_exp, floor, rate))
+            r = q
+        return r
+
+    return rows
+
+
+@lru_cache(maxsize=None)
+def _located_rows_of(law, form):
+    """:func:`_rows_of` for the located switch (lossy, undamped): two passes per row, the overlaps
+    first, so that the switch's division is paid only in the rare rows where a contact turns."""
+    turning = _contact_of(law, form, True, True, True, NO_DAMPING)
+    plain = _contact_of(law, form, True, True, False, NO_DAMPING)
+
+    @numba.njit(inline="always")
+    def rows(S, r, front, hs, hh, hk, m_exp, floor, width):
+        for i in range(front):
+            q = r + _ROW
             fixes = 0
             for lane in range(width):
                 l = np.uint64(lane)
@@ -352,31 +411,15 @@ def _sweep_block(S, base, n, hs, front, law, form, m_exp, lossy, located, floor,
             if fixes:
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, law, form, m_exp, lossy, True, True, floor,
-                                                   NO_DAMPING, 0.0))
+                    _kick(S, r, q, l, hk, turning(S, r, S[r + _D + l], l, m_exp, floor, 0.0))
             else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
                 for lane in range(width):
                     l = np.uint64(lane)
-                    _kick(S, r, q, l, hk, _contact(S, r, S[r + _D + l], l, law, form, m_exp, lossy, True, False, floor,
-                                                   NO_DAMPING, 0.0))
+                    _kick(S, r, q, l, hk, plain(S, r, S[r + _D + l], l, m_exp, floor, 0.0))
             r = q
-            continue
-        for lane in range(width):
-            l = np.uint64(lane)
-            u1 = _drift(S, q, r, l, hs, hh, hk)
-            rate = _predicted(S, r, l, hk) - _predicted(S, q, l, hk) if damped else 0.0
-            f = _contact(S, r, S[r + _U + l] - u1, l, law, form, m_exp, lossy, located, located, floor, damping, rate)
-            _kick(S, r, q, l, hk, f)
-        r = q
-    if front == n - 1:
-        for lane in range(width):
-            l = np.uint64(lane)
-            rate = _predicted(S, r, l, hk) if damped else 0.0
-            d = S[r + _U + l] + S[base + _OFF + l] if preload else S[r + _U + l]
-            f = _contact(S, r, d, l, law, form, m_exp, lossy, located, located, floor, damping, rate)
-            _last_kick(S, r, l, hk, f)
-        return front
-    return _advance_front(S, r, hk, front, width)
+        return r
+
+    return rows
 
 
 @numba.njit(inline="always")
@@ -402,24 +445,30 @@ def _advance_front(S, r, hk, front, width):
 
 
 # ω(v) (contact.restitution = "fem-calibrated" | "table"): compiled only into the kernels built with
-# ``variable`` (build_batch_kernel), so that the others compile exactly the functions above. The
-# scenes that reach them are lossy, undamped, not preloaded and Verlet (problem.check).
+# ``variable`` (build_batch_kernel). The scenes that reach them are lossy, undamped, not preloaded and
+# Verlet (problem.check).
 
-@numba.njit(inline="always")
-def _contact_variable(S, r, d, l, law, form, m_exp, correct, floor):
-    """:func:`_contact` with ω(v) (contact_law.variable_contact): the contact's own 1 − ω in KEEP (read by
-    :func:`_read_turns` where it turns), its largest approach speed in VMAX, 1/dt in INVH and its speed
-    scale in SCALE; the history in P, P2, PHI as the located switch keeps it (both switches)."""
-    p1 = S[r + _P + l]
-    f, dd, new, _, kept, vmax = variable_contact(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l],
-                                                 S[r + _KEEP + l], S[r + _VMAX + l], S[r + _INVH + l],
-                                                 S[r + _SCALE + l], law, form, m_exp, floor, correct)
-    S[r + _P2 + l] = p1
-    S[r + _PHI + l] = new
-    S[r + _P + l] = dd
-    S[r + _KEEP + l] = kept
-    S[r + _VMAX + l] = vmax
-    return f
+@lru_cache(maxsize=None)
+def _contact_variable_of(law, form, correct):
+    """``contact(S, r, d, l, m_exp, floor)``: :func:`_contact_of`'s contact with ω(v)
+    (contact_law.variable_contact_of): the contact's own 1 − ω in KEEP (read by :func:`_read_turns` where
+    it turns), its largest approach speed in VMAX, 1/dt in INVH and its speed scale in SCALE; the history
+    in P, P2, PHI as the located switch keeps it (both switches)."""
+    law_at = variable_contact_of(law, form, correct)
+
+    @numba.njit(inline="always")
+    def contact(S, r, d, l, m_exp, floor):
+        p1 = S[r + _P + l]
+        f, dd, new, _, kept, vmax = law_at(d, S[r + _K + l], p1, S[r + _P2 + l], S[r + _PHI + l], S[r + _KEEP + l],
+                                           S[r + _VMAX + l], S[r + _INVH + l], S[r + _SCALE + l], m_exp, floor)
+        S[r + _P2 + l] = p1
+        S[r + _PHI + l] = new
+        S[r + _P + l] = dd
+        S[r + _KEEP + l] = kept
+        S[r + _VMAX + l] = vmax
+        return f
+
+    return contact
 
 
 @numba.njit(inline="always")
@@ -442,55 +491,62 @@ def _read_turns(S, r, tables, row, floor, width):
                 S[r + _VMAX + l] = -S[r + _VMAX + l]
 
 
-@numba.njit(inline="always")
-def _sweep_block_variable(S, base, n, hs, front, law, form, m_exp, located, floor, width, tables):
-    """:func:`_sweep_block` (Verlet, lossy, undamped, no preload) with ω(v) from ``tables`` (4, K):
+@lru_cache(maxsize=None)
+def _variable_sweep_of(law, form, located):
+    """:func:`_sweep_of`'s sweep (Verlet, lossy, undamped, no preload) with ω(v) from ``tables`` (4, K):
     pair ln v, ω; wall ln v, ω.
 
     Every contact's ω_c is read (:func:`_read_turns`) after its overlap and before its force, so each
     row takes the two passes of the located switch, whichever the switch: its overlaps first (in D),
     then the force, with the turn correction only in rows where a lane's branch changes (``located``).
     """
-    hh = hs + _ONE
-    hk = hs + _ONE + _ONE
-    p = base              # parameter row: the head wall
-    r = base + _ROW       # row 0
-    for lane in range(width):
-        l = np.uint64(lane)
-        S[p + _D + l] = -_drift(S, r, r, l, hs, hh, hk)
-    _read_turns(S, p, tables, 2, floor, width)
-    for lane in range(width):
-        l = np.uint64(lane)
-        S[r + _FL + l] = _contact_variable(S, p, -S[r + _U + l], l, law, form, m_exp, located, floor)
-    for i in range(front):
-        q = r + _ROW
-        fixes = 0
+    contact = _contact_variable_of(law, form, located)
+    plain = _contact_variable_of(law, form, False)
+
+    @numba.njit(inline="always")
+    def sweep(S, base, n, hs, front, m_exp, floor, width, tables):
+        hh = hs + _ONE
+        hk = hs + _ONE + _ONE
+        p = base              # parameter row: the head wall
+        r = base + _ROW       # row 0
         for lane in range(width):
             l = np.uint64(lane)
-            dd = _drift_overlap(S, q, r, l, hs, hh, hk, floor)
-            p1 = S[r + _P + l]
-            # a branch change (this contact's ω is fixed only at its turn: contact_law.py)
-            fixes += ((dd > p1) != (S[r + _PHI + l] == 1.0)) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
-        _read_turns(S, r, tables, 0, floor, width)
-        if fixes:
+            S[p + _D + l] = -_drift(S, r, r, l, hs, hh, hk)
+        _read_turns(S, p, tables, 2, floor, width)
+        for lane in range(width):
+            l = np.uint64(lane)
+            S[r + _FL + l] = contact(S, p, -S[r + _U + l], l, m_exp, floor)
+        for i in range(front):
+            q = r + _ROW
+            fixes = 0
             for lane in range(width):
                 l = np.uint64(lane)
-                _kick(S, r, q, l, hk, _contact_variable(S, r, S[r + _D + l], l, law, form, m_exp, located, floor))
-        else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
+                dd = _drift_overlap(S, q, r, l, hs, hh, hk, floor)
+                p1 = S[r + _P + l]
+                # a branch change (this contact's ω is fixed only at its turn: contact_law.py)
+                fixes += ((dd > p1) != (S[r + _PHI + l] == 1.0)) & (p1 > 0.0) & (S[r + _P2 + l] > 0.0)
+            _read_turns(S, r, tables, 0, floor, width)
+            if fixes:
+                for lane in range(width):
+                    l = np.uint64(lane)
+                    _kick(S, r, q, l, hk, contact(S, r, S[r + _D + l], l, m_exp, floor))
+            else:   # no lane turns: the law without its turn correction (the same numbers, vectorised)
+                for lane in range(width):
+                    l = np.uint64(lane)
+                    _kick(S, r, q, l, hk, plain(S, r, S[r + _D + l], l, m_exp, floor))
+            r = q
+        if front == n - 1:   # the tail wall's ω_c, then its force
             for lane in range(width):
                 l = np.uint64(lane)
-                _kick(S, r, q, l, hk, _contact_variable(S, r, S[r + _D + l], l, law, form, m_exp, False, floor))
-        r = q
-    if front == n - 1:   # the tail wall's ω_c, then its force
-        for lane in range(width):
-            l = np.uint64(lane)
-            S[r + _D + l] = S[r + _U + l]
-        _read_turns(S, r, tables, 2, floor, width)
-        for lane in range(width):
-            l = np.uint64(lane)
-            _last_kick(S, r, l, hk, _contact_variable(S, r, S[r + _U + l], l, law, form, m_exp, located, floor))
-        return front
-    return _advance_front(S, r, hk, front, width)
+                S[r + _D + l] = S[r + _U + l]
+            _read_turns(S, r, tables, 2, floor, width)
+            for lane in range(width):
+                l = np.uint64(lane)
+                _last_kick(S, r, l, hk, contact(S, r, S[r + _U + l], l, m_exp, floor))
+            return front
+        return _advance_front(S, r, hk, front, width)
+
+    return sweep
 
 
 @numba.njit(inline="always")
@@ -552,9 +608,16 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     its lanes have found their peaks or reached their step limit; per-lane
     results land in ``E`` (blocks × EVENTS × W), lane-rows swept per block in
     ``rows_swept``. With ω(v) (``variable``) ``tables`` (4, K) are the group's
-    ω(v) tables; ``variable`` is a compile-time constant, so the other kernels
-    compile only :func:`_sweep_block` (an inlined run-time flag compiled both
-    laws into every kernel, and took numba many times longer).
+    ω(v) tables.
+
+    Every part is specialised on the group's constants before numba sees it: the sweep
+    (:func:`_sweep_of`, :func:`_variable_sweep_of`) and the preload's first force evaluation
+    (:func:`_initial_forces_of`) are factories' functions with the constants in their closures, so
+    that numba prunes every other law, switch and damping before it inlines them (a constant passed
+    down as an argument leaves all of them compiled in at every call site: twice the compile time).
+    The kernel reaches them as the global names ``_sweep`` and ``_initial``, bound in its own globals
+    (:func:`_bound`): numba's on-disk cache keys a kernel by its bytecode and the scalars of its
+    closure, and a compiled function in the closure would give it a new key in every process.
     """
     if variable and (integrator != "verlet" or damping != "none" or preload):
         raise ValueError("ω(v) is compiled only for the lossy, undamped, unpreloaded Verlet kernel "
@@ -566,10 +629,11 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     kind = DAMPING[damping]
     law = LAWS[law_name]
     stamp = SOURCE_STAMP   # in the closure: the cache key (INLINED_MODULES)
+    key = (law, form, lossy, located, kind, preload, variable)   # in the closure: what _sweep and _initial are
+    sweep = _variable_sweep_of(law, form, located) if variable else _sweep_of(law, form, lossy, located, kind, preload)
 
-    @numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")
     def integrate(S, E, tail_wall, n, rows_swept, width, tables=None):
-        if stamp < 0:   # never (a compile-time constant): it only makes the cache key
+        if stamp < 0 or key[0] < 0:   # never (compile-time constants): they only make the cache key
             return
         size = np.uint64((1 + n) * FIELDS * W)
         for b in range(E.shape[0]):
@@ -584,7 +648,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
             front = 0 if n == 1 else 1
             if preload:  # no row is at rest exactly: sweep them all, from the static state's forces
                 front = n - 1
-                _initial_forces(S, base, n, law, form, m_exp, floor, kind, width)
+                _initial(S, base, n, m_exp, floor, width)
                 for l in range(W):
                     Eb[_V_PREV, l] = S[t + _V + np.uint64(l)]
                     Eb[_A_PREV, l] = S[t + _A + np.uint64(l)]
@@ -594,24 +658,24 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
             while active > 0:
                 step += 1
                 rows += (front + 1) * n_sub
-                if variable:   # a compile-time constant: only one of the two sweeps is compiled in
-                    front = _sweep_block_variable(S, base, n, hs0, front, law, form, m_exp, located, floor, width,
-                                                  tables)
-                else:
-                    front = _sweep_block(S, base, n, hs0, front, law, form, m_exp, lossy, located, floor, width, kind,
-                                         preload)
+                front = _sweep(S, base, n, hs0, front, m_exp, floor, width, tables)
                 if n_sub == 3:
-                    front = _sweep_block(S, base, n, hs1, front, law, form, m_exp, lossy, located, floor, width, kind,
-                                         preload)
-                    front = _sweep_block(S, base, n, hs2, front, law, form, m_exp, lossy, located, floor, width, kind,
-                                         preload)
+                    front = _sweep(S, base, n, hs1, front, m_exp, floor, width, tables)
+                    front = _sweep(S, base, n, hs2, front, m_exp, floor, width, tables)
                 if front == n - 1:
                     active -= _watch_tail(S, t, Eb, step, twb, base, preload)
                 elif step >= Eb[_LIMIT].min():
                     active -= _watch_tail(S, t, Eb, step, twb, base, preload)
             rows_swept[b] = rows
 
-    return integrate
+    kernel = _bound(integrate, _sweep=sweep, _initial=_initial_forces_of(law, form, kind))
+    return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")(kernel)
+
+
+def _bound(function, **names):
+    """``function`` with ``names`` added to its globals (the same code, closure and defaults)."""
+    return types.FunctionType(function.__code__, {**function.__globals__, **names}, function.__name__,
+                              function.__defaults__, function.__closure__)
 
 
 def solve_problems(problems: list[ChainProblem]) -> tuple[list[ChainOutcome], BatchTiming]:

@@ -1,13 +1,13 @@
 """The one contact law of the discrete solver, as small compiled scalar functions.
 
 Both the single-chain kernel (kernel.py) and the batched one (batch.py) call
-:func:`build_contact`'s function for every pair and wall contact; they differ
+:func:`contact_of`'s function for every pair and wall contact; they differ
 only in where they keep the state. The law (seed eq. 1.3–1.6, §1.3.3)::
 
     F(δ) = k·δ^(n−1)·φ   for δ > δ_open, else 0,       k = n·a,
 
 with φ = 1 when lossless and the Walton–Braun unloading factor of
-restitution.py otherwise. :func:`power_law` evaluates δ^(n−1) in the cheapest
+restitution.py otherwise. :func:`power_law_of` evaluates δ^(n−1) in the cheapest
 exact form for the scene's n: δ·√δ for Hertz (n = 5/2, no ``pow``), δ for
 n = 2, δ² for n = 3, ``δ**(n−1)`` otherwise.
 
@@ -26,7 +26,7 @@ grains together as they separate. Kuwabara–Kono's A is a material time, the
 same for every contact; c is stored per contact (``damping`` arrays).
 
 Velocity-dependent restitution (``contact.restitution = "fem-calibrated" |
-"table"``, compiled in only then: :func:`variable_contact`). The law is the
+"table"``, compiled in only then: :func:`variable_contact_of`). The law is the
 same Walton–Braun law with a per-contact ``keep = 1 − ω`` instead of one
 constant, and two more history rows (restitution.py: H_KEEP, H_VMAX):
 
@@ -49,7 +49,7 @@ v_c (the largest so far) and takes ω(v_c) again at its next turn; an open
 contact forgets it. The kernels call :func:`turns` for every contact before
 their force loop and, only where one turns, set keep = 1 − :func:`table_omega`
 and v_c → −v_c (the sign marks ω as read for this v_c); then
-:func:`variable_contact` in the force loop (docs/discrete_features.md).
+:func:`variable_contact_of`'s function in the force loop (docs/discrete_features.md).
 
 Open below a floor: a contact counts as open while δ^(n−1) < FORCE_LAW_FLOOR =
 1e-200 (δ < 1e-133 mm for Hertz), so that the super-exponentially small
@@ -61,6 +61,7 @@ F in kN.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numba
 
@@ -84,52 +85,72 @@ def law_form(exponent: float) -> int:
     return {2.5: HERTZ, 2.0: LINEAR, 3.0: QUADRATIC}.get(float(exponent), POW)
 
 
-@numba.njit(inline="always")
-def power_law(d, form, m):
-    """δ^m = δ^(n−1) for δ ≥ 0 in the given form (δ·√δ for Hertz: no ``pow``)."""
-    if form == HERTZ:
-        return d * math.sqrt(d)
-    elif form == LINEAR:
-        return d
-    elif form == QUADRATIC:
-        return d * d
-    return d**m
+@lru_cache(maxsize=None)
+def power_law_of(form: int):
+    """``power(d, m)`` = δ^m = δ^(n−1) for δ ≥ 0 in the form ``form`` (δ·√δ for Hertz: no ``pow``).
+
+    Like every ``*_of`` factory here, an inlined numba function whose compile-time constants (here the
+    form) are the closure's: numba prunes the branches of the other forms before it inlines the function,
+    whereas a constant passed as an argument leaves every branch compiled in at every call site (the
+    batched kernel took twice as long to compile that way).
+    """
+    @numba.njit(inline="always")
+    def power(d, m):
+        if form == HERTZ:
+            return d * math.sqrt(d)
+        elif form == LINEAR:
+            return d
+        elif form == QUADRATIC:
+            return d * d
+        return d**m
+
+    return power
 
 
-@numba.njit(inline="always")
-def rate_law(d, form, m):
-    """δ^(n−2) = d(δ^(n−1))/dδ / (n − 1) for δ ≥ 0 (0 for an open contact; n ≥ 2)."""
-    if form == HERTZ:
-        return math.sqrt(d)
-    elif form == LINEAR:
-        return 1.0 if d > 0.0 else 0.0
-    elif form == QUADRATIC:
-        return d
-    return d ** (m - 1.0)
+@lru_cache(maxsize=None)
+def rate_law_of(form: int):
+    """``rate(d, m)`` = δ^(n−2) = d(δ^(n−1))/dδ / (n − 1) for δ ≥ 0 (0 for an open contact; n ≥ 2)."""
+    @numba.njit(inline="always")
+    def rate(d, m):
+        if form == HERTZ:
+            return math.sqrt(d)
+        elif form == LINEAR:
+            return 1.0 if d > 0.0 else 0.0
+        elif form == QUADRATIC:
+            return d
+        return d ** (m - 1.0)
+
+    return rate
 
 
 #: The force laws of a contact's elastic (loading) branch, as the kernels' compile-time constant
 #: (``KernelSpec.law``; ``ChainProblem.law``). POWER_LAW: F = k·δ^(n−1), the a·δⁿ potential (Hertz for
-#: n = 5/2). A new law is one entry here and one branch in :func:`elastic_force` and
+#: n = 5/2). A new law is one entry here and one branch in :func:`elastic_force_of` and
 #: :func:`elastic_energy`: every kernel (kernel.py, batch.py, and adaptive.py through kernel.py) reaches
-#: the law only through :func:`contact` and :func:`variable_contact`, which call those two.
+#: the law only through :func:`contact_of` and :func:`variable_contact_of`, which call those two.
 POWER_LAW = 0
 #: CONTINUUM_ELASTIC, CONTINUUM_PLASTIC: the continuum-calibrated laws (contact.law = "continuum-*", the section
-#: below); the kernels call :func:`continuum_contact` for them instead of :func:`contact`, with the per-contact
+#: below); the kernels call :func:`continuum_contact` for them instead of :func:`contact_of`'s, with the per-contact
 #: history rows C_* (and ``continuum-plastic-rate`` is the plastic kernel with other yield-factor rows).
 CONTINUUM_ELASTIC, CONTINUUM_PLASTIC = 1, 2
 LAWS = {"power": POWER_LAW, "continuum-elastic": CONTINUUM_ELASTIC, "continuum-plastic": CONTINUUM_PLASTIC}
 
 
-@numba.njit(inline="always")
-def elastic_force(dd, k, law, form, m):
-    """F_loading(δ), the elastic branch of the contact law ``law`` at clipped overlap δ = ``dd`` ≥ 0.
+@lru_cache(maxsize=None)
+def elastic_force_of(law: int, form: int):
+    """``elastic(dd, k, m)`` = F_loading(δ), the elastic branch of the contact law ``law`` at clipped
+    overlap δ = ``dd`` ≥ 0.
 
-    POWER_LAW (the only law so far): k·δ^(n−1) in the form ``form`` of :func:`power_law`, k = n·a,
-    m = n − 1. ``law`` is a compile-time constant at every call site, so a kernel compiles only its own
-    law's branch.
+    POWER_LAW (the only law so far): k·δ^(n−1) in the form ``form`` of :func:`power_law_of`, k = n·a,
+    m = n − 1.
     """
-    return k * power_law(dd, form, m)
+    power = power_law_of(form)
+
+    @numba.njit(inline="always")
+    def elastic(dd, k, m):
+        return k * power(dd, m)
+
+    return elastic
 
 
 @numba.njit(inline="always")
@@ -146,36 +167,42 @@ NO_DAMPING, KUWABARA_KONO, LINEAR_DASHPOT = 0, 1, 2
 DAMPING = {"none": NO_DAMPING, "kuwabara-kono": KUWABARA_KONO, "linear": LINEAR_DASHPOT}
 
 
-@numba.njit(inline="always")
-def contact(d, k, p1, p2, phi, keep, law, form, m, floor, lossy, correct, damping, c, rate):
-    """(F, δ, φ_new, F_loading) of one contact at overlap ``d`` (module docstring).
+@lru_cache(maxsize=None)
+def contact_of(law: int, form: int, lossy: bool, correct: bool, damping: int):
+    """``contact(d, k, p1, p2, phi, keep, m, floor, c, rate)`` → (F, δ, φ_new, F_loading) of one contact at
+    overlap ``d`` (module docstring), for one combination of the kernels' compile-time constants.
 
-    ``k = n·a``; (p1, p2, phi) the contact's history (restitution.py; unused
-    when lossless); ``keep = 1 − ω``. ``law`` (LAWS), ``form``, ``m = n − 1``, ``floor =
-    open_below(n)``, ``lossy`` (ω > 0), ``correct`` (the located switch's
-    turn correction; False for the seed rule, or where the caller has checked
-    that no contact turns) and ``damping`` (NO_DAMPING, KUWABARA_KONO,
-    LINEAR_DASHPOT; never with lossy) are compile-time constants at every
-    call site; ``c`` the dashpot coefficient and ``rate`` = δ̇ are used only
-    when damped. F_loading = k·δ^(n−1) is the elastic branch (potential
+    ``law`` (LAWS), ``form`` (:func:`law_form`), ``lossy`` (ω > 0), ``correct`` (the located switch's
+    turn correction; False for the seed rule, or where the caller has checked that no contact turns) and
+    ``damping`` (NO_DAMPING, KUWABARA_KONO, LINEAR_DASHPOT; never with lossy) are fixed here; the function
+    takes ``k = n·a``, the contact's history (p1, p2, phi) (restitution.py; unused when lossless),
+    ``keep = 1 − ω``, ``m = n − 1``, ``floor = open_below(n)``, the dashpot coefficient ``c`` and the rate
+    ``rate`` = δ̇ (used only when damped). F_loading = k·δ^(n−1) is the elastic branch (potential
     F_loading·δ/n). The caller stores the new history (δ, p1, φ_new) when lossy.
     """
-    dd = d if d > floor else 0.0
-    loading = elastic_force(dd, k, law, form, m)
-    f = loading
-    new = phi
-    if lossy:
-        if correct:
-            factor, new = located_factor(dd, p1, p2, phi, keep)
-        else:
-            factor = seed_factor(dd, p1, keep)
-            new = factor
-        f = loading * factor
-    if damping == KUWABARA_KONO:
-        f = max(loading + c * rate_law(dd, form, m) * rate, 0.0)
-    elif damping == LINEAR_DASHPOT:
-        f = max(loading + (c * rate if dd > 0.0 else 0.0), 0.0)
-    return f, dd, new, loading
+    elastic = elastic_force_of(law, form)
+    rate_law = rate_law_of(form)
+
+    @numba.njit(inline="always")
+    def contact(d, k, p1, p2, phi, keep, m, floor, c, rate):
+        dd = d if d > floor else 0.0
+        loading = elastic(dd, k, m)
+        f = loading
+        new = phi
+        if lossy:
+            if correct:
+                factor, new = located_factor(dd, p1, p2, phi, keep)
+            else:
+                factor = seed_factor(dd, p1, keep)
+                new = factor
+            f = loading * factor
+        if damping == KUWABARA_KONO:
+            f = max(loading + c * rate_law(dd, m) * rate, 0.0)
+        elif damping == LINEAR_DASHPOT:
+            f = max(loading + (c * rate if dd > 0.0 else 0.0), 0.0)
+        return f, dd, new, loading
+
+    return contact
 
 
 @numba.njit(inline="always")
@@ -206,19 +233,20 @@ def turns(d, p1, phi, vmax, floor) -> bool:
     """True where a contact with ω(v) turns to unloading with a new v_c: its ω_c is to be read now.
 
     (δ clipped at the floor has not grown, it is closed, its branch factor was 1 (loading) and
-    v_max > 0: not yet read; :func:`variable_contact`.) The caller then sets keep = 1 − ω(v_max)
-    (:func:`table_omega`) and v_max = −v_max before calling :func:`variable_contact`.
+    v_max > 0: not yet read; :func:`variable_contact_of`.) The caller then sets keep = 1 − ω(v_max)
+    (:func:`table_omega`) and v_max = −v_max before calling :func:`variable_contact_of`'s function.
     """
     dd = d if d > floor else 0.0
     return (dd <= p1) & (dd > 0.0) & (phi == 1.0) & (vmax > 0.0)
 
 
-@numba.njit(inline="always")
-def variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, law, form, m, floor, correct):
-    """(F, δ, φ_new, F_loading, keep, v_max) of one contact with ω(v) (module docstring).
+@lru_cache(maxsize=None)
+def variable_contact_of(law: int, form: int, correct: bool):
+    """``variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, m, floor)`` → (F, δ, φ_new,
+    F_loading, keep, v_max) of one contact with ω(v) (module docstring).
 
-    As :func:`contact` lossy, undamped, with this contact's own ``keep`` = 1 − ω_c (history H_KEEP)
-    and ``vmax`` = ±v_c so far (H_VMAX, mm/µs); ``inv_h`` = 1/h of the current step (0 at the
+    As :func:`contact_of`'s lossy, undamped contact, with this contact's own ``keep`` = 1 − ω_c (history
+    H_KEEP) and ``vmax`` = ±v_c so far (H_VMAX, mm/µs); ``inv_h`` = 1/h of the current step (0 at the
     initial force evaluation: no speed is taken), ``scale`` = s_c. Where :func:`turns`, the caller
     has read keep = 1 − ω(v_max) from the contact's table and set v_max = −v_max first (the table
     is read by the caller, which holds the array: an array passed down into these inlined scalar
@@ -230,16 +258,21 @@ def variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, law, form, m, 
     at almost every step; without the cache each turn would pay a logarithm (measured: 84 against
     3.6 ns per grain-step on N = 20). The numbers are the same: ω_c is a function of v_c alone.
     """
-    dd = d if d > floor else 0.0
-    if dd > p1:        # loading: the approach speed, its largest since closing
-        speed = (dd - p1) * inv_h * scale
-        if speed > abs(vmax):
-            vmax = speed   # > 0: keep not yet read for it (< 0: keep is ω(|v_max|)'s, read at a turn)
-    f, dd, new, loading = contact(dd, k, p1, p2, phi, keep, law, form, m, floor, True, correct, NO_DAMPING, 0.0,
-                                  0.0)
-    if dd == 0.0:      # open: the next closing starts afresh
-        vmax = 0.0
-    return f, dd, new, loading, keep, vmax
+    contact = contact_of(law, form, True, correct, NO_DAMPING)
+
+    @numba.njit(inline="always")
+    def variable_contact(d, k, p1, p2, phi, keep, vmax, inv_h, scale, m, floor):
+        dd = d if d > floor else 0.0
+        if dd > p1:        # loading: the approach speed, its largest since closing
+            speed = (dd - p1) * inv_h * scale
+            if speed > abs(vmax):
+                vmax = speed   # > 0: keep not yet read for it (< 0: keep is ω(|v_max|)'s, read at a turn)
+        f, dd, new, loading = contact(dd, k, p1, p2, phi, keep, m, floor, 0.0, 0.0)
+        if dd == 0.0:      # open: the next closing starts afresh
+            vmax = 0.0
+        return f, dd, new, loading, keep, vmax
+
+    return variable_contact
 
 
 # --------------------------------------------------------------------------

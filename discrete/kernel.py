@@ -40,7 +40,7 @@ rule is events.tail_events, which the batched kernel shares; it stores the
 bracketing states in ``events`` so the caller can refine them
 (observables.py) and, when only those are wanted, the kernel stops as soon
 as they are known. Each Verlet sub-step is verlet.drift and verlet.kick, each
-contact contact_law.contact (the law selected by ``KernelSpec.law``), as in
+contact contact_law.contact_of's function (the law selected by ``KernelSpec.law``), as in
 batch.py.
 
 Speed (measured by ``taperchain bench``, discrete/bench.py). The force pass
@@ -74,8 +74,9 @@ import numba
 import numpy as np
 
 from .contact_law import (C_DMAX, C_DP, C_DY, C_FMAX, C_FPREV, C_IHMAX, C_MU, C_PEAK_VC, C_PREV, C_VC, C_WORK,
-                          CONTINUUM_ELASTIC, CONTINUUM_PLASTIC, DAMPING, LAWS, NO_DAMPING, contact, continuum_contact,
-                          dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns, variable_contact)
+                          CONTINUUM_ELASTIC, CONTINUUM_PLASTIC, DAMPING, LAWS, NO_DAMPING, contact_of, continuum_contact,
+                          dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns,
+                          variable_contact_of)
 from .events import (EV_A_PREV2, EV_F_BRACKET, EV_F_FOUND, EV_F_STEP, EV_GAP_FOUND, EV_GAP_STEP,  # noqa: F401
                      EV_GAP_WHICH, EV_KE_BRACKET, EV_KE_FOUND, EV_KE_STEP, EV_N_BRACKET, EV_N_FOUND, EV_N_STEP,
                      EV_SIZE, EV_THRESHOLD, found_flags, peaks_known, tail_events)
@@ -238,7 +239,7 @@ def _law_one_contact(spec: KernelSpec):
     n_exp, form, m_exp, floor, law = _law_constants(spec)
     lossy, want_energy = spec.lossy, spec.record_energy
     correct = lossy and spec.switch == "located"
-    damping = DAMPING[spec.damping]
+    contact = contact_of(law, form, lossy, correct, DAMPING[spec.damping])
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
@@ -246,14 +247,13 @@ def _law_one_contact(spec: KernelSpec):
         if lossy:
             p1 = previous[H_PREV, j]
             f, d, new, loading = contact(d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], keep,
-                                         law, form, m_exp, floor, lossy, correct, damping, c, rate)
+                                         m_exp, floor, c, rate)
             previous[H_PREV, j] = d
             if correct:  # the located switch also keeps δ_{m−2} and φ (the seed rule needs only δ_{m−1})
                 previous[H_PREV2, j] = p1
                 previous[H_FACTOR, j] = new
         else:
-            f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, law, form, m_exp, floor, lossy, correct,
-                                         damping, c, rate)
+            f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, m_exp, floor, c, rate)
         pe = elastic_energy(loading, d, law, n_exp) if want_energy else 0.0
         return f, pe
 
@@ -264,15 +264,16 @@ def _variable_one_contact(spec: KernelSpec):
     """The power law with ω(v) per contact (contact.restitution = "fem-calibrated" | "table"; lossy too)."""
     n_exp, form, m_exp, floor, law = _law_constants(spec)
     correct, want_energy = spec.lossy and spec.switch == "located", spec.record_energy
+    variable_contact = variable_contact_of(law, form, correct)
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
         """(force, potential a·δⁿ) of contact ``j`` with 1/h of the step and the contact's speed scale;
-        updates its history (contact_law.variable_contact; its turn was read by read_turns)."""
+        updates its history (contact_law.variable_contact_of; its turn was read by read_turns)."""
         p1 = previous[H_PREV, j]
         f, d, new, loading, kept, vmax = variable_contact(
             d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], previous[H_KEEP, j],
-            previous[H_VMAX, j], inv_h, scale, law, form, m_exp, floor, correct)
+            previous[H_VMAX, j], inv_h, scale, m_exp, floor)
         previous[H_PREV, j] = d
         previous[H_PREV2, j] = p1
         previous[H_FACTOR, j] = new

@@ -37,7 +37,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-#: Rows of the per-contact history (H_KEEP, H_VMAX only with ω(v): contact_law.variable_contact).
+#: Rows of the per-contact history (H_KEEP, H_VMAX only with ω(v): contact_law.variable_contact_of).
 H_PREV, H_PREV2, H_FACTOR, H_KEEP, H_VMAX = 0, 1, 2, 3, 4
 
 

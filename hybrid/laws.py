@@ -1,6 +1,6 @@
 """The contact law of a hybrid chain's grains (``contact.law``), as the arrays the compiled tail reads.
 
-``"hertz"``: the discrete solver's power law (hybrid/tail.py, ``discrete.contact_law.contact``). The
+``"hertz"``: the discrete solver's power law (hybrid/tail.py, ``discrete.contact_law.contact_of``). The
 continuum-calibrated laws (``"continuum-elastic"``, ``"continuum-plastic"``, ``"continuum-plastic-rate"``;
 taperchain/model/contact_law.py has the equations, docs/contact_laws.md the calibration): per contact the
 constants of :func:`taperchain.model.contact_tables.contact_laws` (K, the finite-sphere c and c₂, the yield

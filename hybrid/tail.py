@@ -11,7 +11,7 @@ and the velocity v_j (+z towards the tail). Contacts, in chain order (the column
 * c = 1 … M−1: the pair (j − 1, j), δ = u_{j−1} − u_j;
 * c = M: the tail wall, δ = u_{M−1} (its strength 0 where there is none).
 
-Each law is the discrete solver's (``contact_law.contact``: F = k·δ^{3/2}, k = n·a, Hertz, lossless;
+Each law is the discrete solver's (``contact_law.contact_of``: F = k·δ^{3/2}, k = n·a, Hertz, lossless;
 potential F·δ/n), with the strengths of :class:`taperchain.model.chain.Chain` (a pair's R*, a rigid
 wall's half compliance). One step (:func:`kick_drift`, then the forces at the new positions and
 :func:`forces_kick`) is velocity Verlet exactly as the discrete kernel's (discrete/kernel.py):
@@ -36,13 +36,13 @@ from discrete import contact_law as law
 EXPONENT = 2.5
 FORM = law.law_form(EXPONENT)
 FLOOR = law.open_below(EXPONENT)
+_LOSSLESS = law.contact_of(law.POWER_LAW, FORM, False, False, law.NO_DAMPING)
 
 
 @numba.njit(cache=True, inline="always")
 def _hertz(d, k):
-    """(F, potential) of a lossless Hertz contact of strength k = n·a at overlap d (contact_law.contact)."""
-    f, dd, _, loading = law.contact(d, k, 0.0, 0.0, 1.0, 1.0, law.POWER_LAW, FORM, EXPONENT - 1.0, FLOOR, False,
-                                    False, law.NO_DAMPING, 0.0, 0.0)
+    """(F, potential) of a lossless Hertz contact of strength k = n·a at overlap d (contact_law.contact_of)."""
+    f, dd, _, loading = _LOSSLESS(d, k, 0.0, 0.0, 1.0, 1.0, EXPONENT - 1.0, FLOOR, 0.0, 0.0)
     return f, loading * dd / EXPONENT
 
 

@@ -16,13 +16,18 @@ from discrete import contact_law as C
 K = 12.5  # kN/mm^(n−1): k = n·a, any value
 
 
+def contact(d, k, p1, p2, phi, keep, law, form, m, floor, lossy, correct, damping, c, rate):
+    """contact_law.contact_of's function for these constants, at these values."""
+    return C.contact_of(law, form, lossy, correct, damping)(d, k, p1, p2, phi, keep, m, floor, c, rate)
+
+
 @pytest.mark.parametrize("n", [2.5, 2.0, 3.0, 4.2])
 def test_the_power_law_and_its_rate_are_delta_to_the_n_minus_1_and_n_minus_2(n):
     form, m = C.law_form(n), n - 1.0
     assert form == {2.5: C.HERTZ, 2.0: C.LINEAR, 3.0: C.QUADRATIC}.get(n, C.POW)
     for d in (0.0, 1e-3, 0.37, 2.0):
-        assert C.power_law(d, form, m) == pytest.approx(d ** (n - 1.0), rel=1e-14, abs=0.0)
-        rate = C.rate_law(d, form, m)
+        assert C.power_law_of(form)(d, m) == pytest.approx(d ** (n - 1.0), rel=1e-14, abs=0.0)
+        rate = C.rate_law_of(form)(d, m)
         expected = (1.0 if d > 0 else 0.0) if n == 2.0 else d ** (n - 2.0)
         assert rate == pytest.approx(expected, rel=1e-14, abs=0.0)
 
@@ -33,16 +38,16 @@ def test_a_contact_opens_below_the_floor_where_delta_to_the_n_minus_1_is_1e_minu
         assert floor ** (n - 1.0) == pytest.approx(1e-200, rel=1e-12)
     floor = C.open_below(2.5)
     args = (0.0, 0.0, 1.0, 1.0, C.POWER_LAW, C.HERTZ, 1.5, floor, False, False, C.NO_DAMPING, 0.0, 0.0)
-    f, d, _, loading = C.contact(0.999 * floor, K, *args)
+    f, d, _, loading = contact(0.999 * floor, K, *args)
     assert (f, d, loading) == (0.0, 0.0, 0.0)
-    assert C.contact(floor, K, *args)[:2] == (0.0, 0.0)  # at δ_open itself the kernels count it open
-    f, d, _, loading = C.contact(1.001 * floor, K, *args)
+    assert contact(floor, K, *args)[:2] == (0.0, 0.0)  # at δ_open itself the kernels count it open
+    f, d, _, loading = contact(1.001 * floor, K, *args)
     assert d == 1.001 * floor and f == loading == K * d * math.sqrt(d) > 0.0
-    assert C.contact(-0.3, K, *args)[:2] == (0.0, 0.0)
+    assert contact(-0.3, K, *args)[:2] == (0.0, 0.0)
 
 
 def lossless(d, n=2.5):
-    return C.contact(d, K, 0.0, 0.0, 1.0, 1.0, C.POWER_LAW, C.law_form(n), n - 1.0, C.open_below(n), False, False,
+    return contact(d, K, 0.0, 0.0, 1.0, 1.0, C.POWER_LAW, C.law_form(n), n - 1.0, C.open_below(n), False, False,
                      C.NO_DAMPING, 0.0, 0.0)
 
 
@@ -56,7 +61,7 @@ def test_the_lossless_force_is_k_delta_to_the_n_minus_1(n):
 
 def seed(d, previous, keep):
     floor = C.open_below(2.5)
-    return C.contact(d, K, previous, 0.0, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, False, C.NO_DAMPING, 0.0, 0.0)
+    return contact(d, K, previous, 0.0, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, False, C.NO_DAMPING, 0.0, 0.0)
 
 
 def test_the_seed_rule_unloads_at_one_minus_omega_once_the_overlap_stops_growing():
@@ -77,17 +82,17 @@ def test_the_located_switch_corrects_the_step_of_the_turn_by_where_the_parabola_
     p2, p1, d = 0.009, 0.010, 0.0095
     theta = 0.5 * (p2 - d) / (p2 - 2 * p1 + d)
     expected = keep + (1.0 - keep) * (min(max(theta, -0.5), 1.0) - 0.5)
-    f, dd, phi, loading = C.contact(d, K, p1, p2, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
+    f, dd, phi, loading = contact(d, K, p1, p2, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
     assert phi == keep  # the new branch: unloading
     assert f == pytest.approx(expected * K * d**1.5, rel=1e-13)
     assert expected != keep  # the correction is not nothing here
     # no turn (still loading, or already unloading): the plain factor
-    f, _, phi, _ = C.contact(0.011, K, p1, p2, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
+    f, _, phi, _ = contact(0.011, K, p1, p2, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
     assert phi == 1.0 and f == pytest.approx(K * 0.011**1.5, rel=1e-14)
-    f, _, phi, _ = C.contact(d, K, p1, p2, keep, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
+    f, _, phi, _ = contact(d, K, p1, p2, keep, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
     assert phi == keep and f == pytest.approx(keep * K * d**1.5, rel=1e-14)
     # a contact that was open two evaluations ago does not correct
-    f, _, _, _ = C.contact(d, K, p1, 0.0, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
+    f, _, _, _ = contact(d, K, p1, 0.0, 1.0, keep, C.POWER_LAW, C.HERTZ, 1.5, floor, True, True, C.NO_DAMPING, 0.0, 0.0)
     assert f == pytest.approx(keep * K * d**1.5, rel=1e-14)
 
 
@@ -125,7 +130,7 @@ def test_the_located_factor_is_clipped_to_half_a_step_before_and_one_after():
 
 
 def damped(d, rate, damping, c, n=2.5):
-    return C.contact(d, K, 0.0, 0.0, 1.0, 1.0, C.POWER_LAW, C.law_form(n), n - 1.0, C.open_below(n), False, False, damping, c, rate)
+    return contact(d, K, 0.0, 0.0, 1.0, 1.0, C.POWER_LAW, C.law_form(n), n - 1.0, C.open_below(n), False, False, damping, c, rate)
 
 
 def test_kuwabara_kono_adds_c_delta_to_the_n_minus_2_times_the_rate_and_never_pulls():
@@ -182,7 +187,7 @@ def test_a_contact_turns_when_it_stops_growing_while_closed_loading_and_with_an_
 
 
 def variable(d, p1, phi, keep, vmax, inv_h=100.0, scale=1.0):
-    return C.variable_contact(d, K, p1, 0.0, phi, keep, vmax, inv_h, scale, C.POWER_LAW, C.HERTZ, 1.5, C.open_below(2.5), False)
+    return C.variable_contact_of(C.POWER_LAW, C.HERTZ, False)(d, K, p1, 0.0, phi, keep, vmax, inv_h, scale, 1.5, C.open_below(2.5))
 
 
 def test_the_variable_contact_keeps_the_largest_approach_speed_and_forgets_it_when_it_opens():
