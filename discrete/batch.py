@@ -54,12 +54,9 @@ Units: mm, µs, mg, kN, J.
 """
 from __future__ import annotations
 
-import hashlib
 import time
-import types
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -69,6 +66,7 @@ from taperchain.model.run import Observables
 
 from . import events as EV
 from . import kernel as K
+from .cache_key import SOURCE_STAMP, variant_key, with_globals
 from .contact_law import (DAMPING, LAWS, NO_DAMPING, contact_of, law_form, open_below, table_omega, turns,
                           variable_contact_of)
 from .events import (arrives, found_flags, initial_events, peaks_known, power_turns, push_turns, tail_events,
@@ -589,15 +587,6 @@ def _watch_tail(S, t, E, step, tail_wall, base, preload):
     return finished
 
 
-#: The modules whose numba functions the batched kernel inlines. numba's on-disk cache (``cache=True``)
-#: checks only batch.py's own time stamp and the kernel's closure: :data:`SOURCE_STAMP`, a hash of all of
-#: them, is in that closure, so that a change to any one (a new contact law in contact_law.py, say) is
-#: compiled afresh instead of running a stale kernel.
-INLINED_MODULES = ("batch.py", "contact_law.py", "events.py", "restitution.py", "verlet.py")
-SOURCE_STAMP = int(hashlib.sha256(b"".join((Path(__file__).parent / name).read_bytes()
-                                           for name in INLINED_MODULES)).hexdigest()[:15], 16)
-
-
 @lru_cache(maxsize=32)
 def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: str, damping: str = "none",
                        preload: bool = False, variable: bool = False, law_name: str = "power"):
@@ -615,9 +604,8 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     (:func:`_initial_forces_of`) are factories' functions with the constants in their closures, so
     that numba prunes every other law, switch and damping before it inlines them (a constant passed
     down as an argument leaves all of them compiled in at every call site: twice the compile time).
-    The kernel reaches them as the global names ``_sweep`` and ``_initial``, bound in its own globals
-    (:func:`_bound`): numba's on-disk cache keys a kernel by its bytecode and the scalars of its
-    closure, and a compiled function in the closure would give it a new key in every process.
+    The kernel reaches them as the global names ``_SWEEP`` and ``_INITIAL``, bound in its own globals
+    (cache_key.with_globals), so that numba's on-disk cache finds the kernel again (cache_key.py).
     """
     if variable and (integrator != "verlet" or damping != "none" or preload):
         raise ValueError("ω(v) is compiled only for the lossy, undamped, unpreloaded Verlet kernel "
@@ -628,12 +616,12 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     hs0, hs1, hs2 = _HS
     kind = DAMPING[damping]
     law = LAWS[law_name]
-    stamp = SOURCE_STAMP   # in the closure: the cache key (INLINED_MODULES)
-    key = (law, form, lossy, located, kind, preload, variable)   # in the closure: what _sweep and _initial are
+    stamp = SOURCE_STAMP   # in the closure: the cache key (cache_key.py)
+    key = variant_key(law, form, lossy, located, kind, preload, variable)   # what _SWEEP and _INITIAL are
     sweep = _variable_sweep_of(law, form, located) if variable else _sweep_of(law, form, lossy, located, kind, preload)
 
     def integrate(S, E, tail_wall, n, rows_swept, width, tables=None):
-        if stamp < 0 or key[0] < 0:   # never (compile-time constants): they only make the cache key
+        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
             return
         size = np.uint64((1 + n) * FIELDS * W)
         for b in range(E.shape[0]):
@@ -648,7 +636,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
             front = 0 if n == 1 else 1
             if preload:  # no row is at rest exactly: sweep them all, from the static state's forces
                 front = n - 1
-                _initial(S, base, n, m_exp, floor, width)
+                _INITIAL(S, base, n, m_exp, floor, width)
                 for l in range(W):
                     Eb[_V_PREV, l] = S[t + _V + np.uint64(l)]
                     Eb[_A_PREV, l] = S[t + _A + np.uint64(l)]
@@ -658,24 +646,19 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
             while active > 0:
                 step += 1
                 rows += (front + 1) * n_sub
-                front = _sweep(S, base, n, hs0, front, m_exp, floor, width, tables)
+                front = _SWEEP(S, base, n, hs0, front, m_exp, floor, width, tables)
                 if n_sub == 3:
-                    front = _sweep(S, base, n, hs1, front, m_exp, floor, width, tables)
-                    front = _sweep(S, base, n, hs2, front, m_exp, floor, width, tables)
+                    front = _SWEEP(S, base, n, hs1, front, m_exp, floor, width, tables)
+                    front = _SWEEP(S, base, n, hs2, front, m_exp, floor, width, tables)
                 if front == n - 1:
                     active -= _watch_tail(S, t, Eb, step, twb, base, preload)
                 elif step >= Eb[_LIMIT].min():
                     active -= _watch_tail(S, t, Eb, step, twb, base, preload)
             rows_swept[b] = rows
 
-    kernel = _bound(integrate, _sweep=sweep, _initial=_initial_forces_of(law, form, kind))
+    kernel = with_globals(integrate, _SWEEP=sweep, _INITIAL=_initial_forces_of(law, form, kind))
     return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")(kernel)
 
-
-def _bound(function, **names):
-    """``function`` with ``names`` added to its globals (the same code, closure and defaults)."""
-    return types.FunctionType(function.__code__, {**function.__globals__, **names}, function.__name__,
-                              function.__defaults__, function.__closure__)
 
 
 def solve_problems(problems: list[ChainProblem]) -> tuple[list[ChainOutcome], BatchTiming]:

@@ -80,6 +80,7 @@ from .contact_law import (C_DMAX, C_DP, C_DY, C_FMAX, C_FPREV, C_IHMAX, C_MU, C_
 from .events import (EV_A_PREV2, EV_F_BRACKET, EV_F_FOUND, EV_F_STEP, EV_GAP_FOUND, EV_GAP_STEP,  # noqa: F401
                      EV_GAP_WHICH, EV_KE_BRACKET, EV_KE_FOUND, EV_KE_STEP, EV_N_BRACKET, EV_N_FOUND, EV_N_STEP,
                      EV_SIZE, EV_THRESHOLD, found_flags, peaks_known, tail_events)
+from .cache_key import SOURCE_STAMP, variant_key, with_globals
 from .verlet import acceleration, drift, kick
 from .restitution import H_FACTOR, H_KEEP, H_PREV, H_PREV2, H_VMAX
 
@@ -147,7 +148,7 @@ def _forces_of(spec: KernelSpec):
 @lru_cache(maxsize=64)
 def _accelerations_of(spec: KernelSpec):
     """The force evaluation at rest of a :func:`force_spec`."""
-    return _accelerations(_forces_of(spec))
+    return _accelerations(spec, _forces_of(spec))
 
 
 def _law_constants(spec: KernelSpec) -> tuple:
@@ -458,27 +459,36 @@ def _recorder(spec: KernelSpec):
     return record_row
 
 
-def _accelerations(contact_forces):
-    """The force evaluation of a state at rest (t = 0, nothing predicted)."""
+def _accelerations(spec: KernelSpec, contact_forces):
+    """The force evaluation of a state at rest (t = 0, nothing predicted), for the :func:`force_spec` ``spec``
+    whose contact forces are ``contact_forces``; kept in numba's on-disk cache (cache_key.py)."""
+    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _FORCES is
 
-    @numba.njit(fastmath={"contract"}, error_model="numpy")
     def accelerations(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, forces):
         """acc = F/m from the overlaps of ``u`` (and, damped, the rates of ``v``), forces into ``forces``;
         returns Σ a·δⁿ."""
+        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+            return 0.0
         n = u.shape[0]
         g = np.empty(n + 1)
-        pe = contact_forces(u, v, acc, 0.0, k, k_head, k_tail, previous, keep, features, g)
+        pe = _FORCES(u, v, acc, 0.0, k, k_head, k_tail, previous, keep, features, g)
         for i in range(n):
             acc[i] = acceleration(g[i], g[i + 1], inv_mass[i])
         to_record_layout(g, forces)
         return pe
 
-    return accelerations
+    return _cached(with_globals(accelerations, _FORCES=contact_forces))
+
+
+def _cached(function):
+    """``function`` compiled as every kernel is, kept in numba's on-disk cache."""
+    return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")(function)
 
 
 def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
     """The time-stepping loop (one numba function: the loop over steps is the hot path, every helper is
-    inlined into it)."""
+    inlined into it); kept in numba's on-disk cache (cache_key.py)."""
+    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _FORCES, _GAPS, _RECORD are
     tail_wall, preload, watch_gaps, stop = spec.tail_wall, spec.preload, spec.watch_gaps, spec.stop_at_peaks
     record = spec.record
     keep_peak_speed = tail_wall and LAWS[spec.law] == CONTINUUM_PLASTIC   # F_out's v_c (contact_law.C_PEAK_VC)
@@ -486,7 +496,6 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
     # 4th-order composition three Verlet sub-steps of weights (w1, w0, w1)
     weights = (1.0,) if spec.integrator == "verlet" else (YOSHIDA_W1, YOSHIDA_W0, YOSHIDA_W1)
 
-    @numba.njit(fastmath={"contract"}, error_model="numpy")
     def integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, h, nsteps,
                   rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, step0):
         """Advance steps step0+1 … step0+nsteps; returns the last step taken.
@@ -495,6 +504,8 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
         initial state, filled by the caller). ``features`` (:func:`feature_arrays`)
         holds the preload's tail offset, the dashpots and the gaps where compiled in.
         """
+        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+            return step0
         n = u.shape[0]
         g = np.empty(n + 1)  # contact forces in chain order (contact_forces)
         t = n - 1
@@ -512,7 +523,7 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
                 s = w * h
                 for j in range(n):  # drift and first half kick
                     u[j], v[j] = drift(u[j], v[j], acc[j], s, 0.5 * s * s, 0.5 * s)
-                pe = contact_forces(u, v, acc, 0.5 * s, k, k_head, k_tail, previous, keep, features, g)
+                pe = _FORCES(u, v, acc, 0.5 * s, k, k_head, k_tail, previous, keep, features, g)
                 for j in range(n):  # vectorised: acc_j = (F_{j−1,j} − F_{j,j+1})/m_j, second half kick
                     acc[j], v[j] = kick(v[j], g[j], g[j + 1], inv_mass[j], 0.5 * s)
             vt = v[t]
@@ -528,9 +539,9 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
             a_prev = at
             u_prev = u[t]
             if record > 0 and step % rec_every == 0:
-                record_row(step // rec_every, u, v, g, pe, rec_u, rec_v, rec_f, rec_pe, forces)
+                _RECORD(step // rec_every, u, v, g, pe, rec_u, rec_v, rec_f, rec_pe, forces)
             if watch_gaps:
-                which = gap_closed(u, gaps, offset)
+                which = _GAPS(u, gaps, offset)
                 if which >= 0:  # the model's assumption has failed: stop, and say where
                     events[EV_GAP_FOUND] = 1.0
                     events[EV_GAP_STEP] = step
@@ -543,7 +554,7 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
         events[EV_A_PREV2] = a_prev2
         return step0 + nsteps
 
-    return integrate
+    return _cached(with_globals(integrate, _FORCES=contact_forces, _GAPS=gap_closed, _RECORD=record_row))
 
 
 def feature_arrays(grains: int, *, tail_offset_mm: float = 0.0, damping=None, gaps_mm=None, speed_scales=None,
