@@ -88,22 +88,29 @@ def test_many_chains_of_one_group_keep_their_order_and_seed_values():
     assert e_k[middle] == pytest.approx(solve(scenes[len(tapers) - 1 - middle]).observables.E_K, rel=1e-12)
 
 
-def test_the_batched_kernels_cache_key_covers_every_module_it_inlines():
-    # numba's disk cache checks batch.py's own stamp only; batch.SOURCE_STAMP (in the kernel's closure) must
-    # hash every module whose numba functions batch.py imports, or an edit there would run a stale kernel
+def test_the_kernels_cache_key_changes_with_any_module_they_inline(tmp_path):
+    # numba's disk cache checks the kernel's own file stamp and its closure only; cache_key.SOURCE_STAMP (in
+    # every cached kernel's closure) must hash every module whose numba functions kernel.py and batch.py import,
+    # or an edit there would run a stale kernel
     import ast
-    import importlib
+    import shutil
     from pathlib import Path
 
-    import numba.core.registry
+    import discrete.cache_key as C
 
-    import discrete.batch as B
-
-    source = Path(B.__file__)
-    inlined = set()
-    for node in ast.walk(ast.parse(source.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
-            module = importlib.import_module(f"discrete.{node.module}")
-            if any(isinstance(getattr(module, a.name, None), numba.core.registry.CPUDispatcher) for a in node.names):
-                inlined.add(f"{node.module}.py")
-    assert inlined and inlined <= set(B.INLINED_MODULES), inlined - set(B.INLINED_MODULES)
+    package = Path(C.__file__).parent
+    imported = set()
+    for name in ("kernel.py", "batch.py"):
+        for node in ast.walk(ast.parse((package / name).read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
+                imported.add(f"{node.module}.py")
+    assert {"contact_law.py", "events.py", "restitution.py", "verlet.py", "cache_key.py"} <= imported
+    copy = tmp_path / "discrete"
+    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert C.source_stamp(copy) == C.SOURCE_STAMP
+    for name in sorted(imported | {"kernel.py", "batch.py"}):
+        path = copy / name
+        before = path.read_bytes()
+        path.write_bytes(before + b"\n")
+        assert C.source_stamp(copy) != C.SOURCE_STAMP, name
+        path.write_bytes(before)

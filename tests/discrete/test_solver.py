@@ -1,6 +1,7 @@
 """Physics of the discrete Hertz-chain solver: conservation, analytic limits, seed numbers."""
 
 import numpy as np
+import numba
 import pytest
 
 from discrete.solver import solve
@@ -155,9 +156,12 @@ def test_hertz_kernel_has_no_pow_and_general_exponent_has():
 
     def llvm(*overrides):
         s = scene(*overrides)
-        solve(s)  # compiles the kernel for this scene
+        solve(s)  # compiles the kernel for this scene, or loads it from numba's on-disk cache (which keeps no IR)
         integrate, _ = build_kernel(kernel_spec(problem_of(s)))
-        return "\n".join(integrate.inspect_llvm().values())
+        options = {k: v for k, v in integrate.targetoptions.items() if k != "nopython"}
+        fresh = numba.njit(**options)(integrate.py_func)   # the same function, compiled here
+        fresh.compile(integrate.signatures[0])
+        return "\n".join(fresh.inspect_llvm().values())
 
     hertz = llvm("contact.exponent=2.5")
     assert "pow" not in hertz and "sqrt" in hertz
