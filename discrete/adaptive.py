@@ -53,6 +53,7 @@ from taperchain.model.run import Cost, Run
 
 from . import events as EV
 from . import kernel as K
+from .cache_key import SOURCE_STAMP, variant_key, with_globals
 from .events import FOUND_ROWS
 from .observables import first_peaks
 from .problem import ChainProblem
@@ -90,10 +91,10 @@ def top_level(problem: ChainProblem) -> int:
 
 @lru_cache(maxsize=32)
 def build_driver(spec: K.KernelSpec):
-    """The compiled chunk loop around the kernel of ``spec``."""
+    """The compiled chunk loop around the kernel of ``spec``, kept in numba's on-disk cache (cache_key.py)."""
     integrate, _ = K.build_kernel(spec)
+    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _INTEGRATE is
 
-    @numba.njit(error_model="numpy")
     def drive(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features,
               masses, reduced, strength, scale, reach, n_exp, power, floor_j, tail_offset,
               ke_in, static_j, lossless, stop_crossing, dt0, top, fraction, per_chunk, max_chunks, state,
@@ -107,6 +108,8 @@ def build_driver(spec: K.KernelSpec):
         (events.FOUND_ROWS) was seen.
         ``check``: the last survey (survey.py layout).
         """
+        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+            return 0, RUNNING
         t, level, h_prev = state[0], int(state[1]), state[2]
         found = np.zeros(len(FOUND_ROWS))   # the first events seen before a chunk
         t_end = state[3]
@@ -135,7 +138,7 @@ def build_driver(spec: K.KernelSpec):
             step0 = (c + 1) * per_chunk - m
             for e in range(len(FOUND_ROWS)):
                 found[e] = events[FOUND_ROWS[e]]
-            last = integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, h, m,
+            last = _INTEGRATE(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, h, m,
                              per_chunk, rec_u, rec_v, rec_f, rec_pe, forces, events, step0)
             chunk_log[c, L_T] = t
             chunk_log[c, L_H] = h
@@ -159,7 +162,7 @@ def build_driver(spec: K.KernelSpec):
         state[2] = h_prev
         return done, status
 
-    return drive
+    return numba.njit(cache=True, error_model="numpy")(with_globals(drive, _INTEGRATE=integrate))
 
 
 class _Chunks:
