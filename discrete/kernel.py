@@ -40,7 +40,7 @@ rule is events.tail_events, which the batched kernel shares; it stores the
 bracketing states in ``events`` so the caller can refine them
 (observables.py) and, when only those are wanted, the kernel stops as soon
 as they are known. Each Verlet sub-step is verlet.drift and verlet.kick, each
-contact contact_law.contact (the law selected by ``KernelSpec.law``), as in
+contact contact_law.contact_of's function (the law selected by ``KernelSpec.law``), as in
 batch.py.
 
 Speed (measured by ``taperchain bench``, discrete/bench.py). The force pass
@@ -74,11 +74,13 @@ import numba
 import numpy as np
 
 from .contact_law import (C_DMAX, C_DP, C_DY, C_FMAX, C_FPREV, C_IHMAX, C_MU, C_PEAK_VC, C_PREV, C_VC, C_WORK,
-                          CONTINUUM_ELASTIC, CONTINUUM_PLASTIC, DAMPING, LAWS, NO_DAMPING, contact, continuum_contact,
-                          dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns, variable_contact)
+                          CONTINUUM_ELASTIC, CONTINUUM_PLASTIC, DAMPING, LAWS, NO_DAMPING, contact_of, continuum_contact,
+                          dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns,
+                          variable_contact_of)
 from .events import (EV_A_PREV2, EV_F_BRACKET, EV_F_FOUND, EV_F_STEP, EV_GAP_FOUND, EV_GAP_STEP,  # noqa: F401
                      EV_GAP_WHICH, EV_KE_BRACKET, EV_KE_FOUND, EV_KE_STEP, EV_N_BRACKET, EV_N_FOUND, EV_N_STEP,
                      EV_SIZE, EV_THRESHOLD, found_flags, peaks_known, tail_events)
+from .cache_key import SOURCE_STAMP, variant_key, with_globals
 from .verlet import acceleration, drift, kick
 from .restitution import H_FACTOR, H_KEEP, H_PREV, H_PREV2, H_VMAX
 
@@ -146,7 +148,7 @@ def _forces_of(spec: KernelSpec):
 @lru_cache(maxsize=64)
 def _accelerations_of(spec: KernelSpec):
     """The force evaluation at rest of a :func:`force_spec`."""
-    return _accelerations(_forces_of(spec))
+    return _accelerations(spec, _forces_of(spec))
 
 
 def _law_constants(spec: KernelSpec) -> tuple:
@@ -238,7 +240,7 @@ def _law_one_contact(spec: KernelSpec):
     n_exp, form, m_exp, floor, law = _law_constants(spec)
     lossy, want_energy = spec.lossy, spec.record_energy
     correct = lossy and spec.switch == "located"
-    damping = DAMPING[spec.damping]
+    contact = contact_of(law, form, lossy, correct, DAMPING[spec.damping])
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
@@ -246,14 +248,13 @@ def _law_one_contact(spec: KernelSpec):
         if lossy:
             p1 = previous[H_PREV, j]
             f, d, new, loading = contact(d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], keep,
-                                         law, form, m_exp, floor, lossy, correct, damping, c, rate)
+                                         m_exp, floor, c, rate)
             previous[H_PREV, j] = d
             if correct:  # the located switch also keeps δ_{m−2} and φ (the seed rule needs only δ_{m−1})
                 previous[H_PREV2, j] = p1
                 previous[H_FACTOR, j] = new
         else:
-            f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, law, form, m_exp, floor, lossy, correct,
-                                         damping, c, rate)
+            f, d, new, loading = contact(d, stiffness, 0.0, 0.0, 1.0, keep, m_exp, floor, c, rate)
         pe = elastic_energy(loading, d, law, n_exp) if want_energy else 0.0
         return f, pe
 
@@ -264,15 +265,16 @@ def _variable_one_contact(spec: KernelSpec):
     """The power law with ω(v) per contact (contact.restitution = "fem-calibrated" | "table"; lossy too)."""
     n_exp, form, m_exp, floor, law = _law_constants(spec)
     correct, want_energy = spec.lossy and spec.switch == "located", spec.record_energy
+    variable_contact = variable_contact_of(law, form, correct)
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
         """(force, potential a·δⁿ) of contact ``j`` with 1/h of the step and the contact's speed scale;
-        updates its history (contact_law.variable_contact; its turn was read by read_turns)."""
+        updates its history (contact_law.variable_contact_of; its turn was read by read_turns)."""
         p1 = previous[H_PREV, j]
         f, d, new, loading, kept, vmax = variable_contact(
             d, stiffness, p1, previous[H_PREV2, j], previous[H_FACTOR, j], previous[H_KEEP, j],
-            previous[H_VMAX, j], inv_h, scale, law, form, m_exp, floor, correct)
+            previous[H_VMAX, j], inv_h, scale, m_exp, floor)
         previous[H_PREV, j] = d
         previous[H_PREV2, j] = p1
         previous[H_FACTOR, j] = new
@@ -457,27 +459,36 @@ def _recorder(spec: KernelSpec):
     return record_row
 
 
-def _accelerations(contact_forces):
-    """The force evaluation of a state at rest (t = 0, nothing predicted)."""
+def _accelerations(spec: KernelSpec, contact_forces):
+    """The force evaluation of a state at rest (t = 0, nothing predicted), for the :func:`force_spec` ``spec``
+    whose contact forces are ``contact_forces``; kept in numba's on-disk cache (cache_key.py)."""
+    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _FORCES is
 
-    @numba.njit(fastmath={"contract"}, error_model="numpy")
     def accelerations(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, forces):
         """acc = F/m from the overlaps of ``u`` (and, damped, the rates of ``v``), forces into ``forces``;
         returns Σ a·δⁿ."""
+        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+            return 0.0
         n = u.shape[0]
         g = np.empty(n + 1)
-        pe = contact_forces(u, v, acc, 0.0, k, k_head, k_tail, previous, keep, features, g)
+        pe = _FORCES(u, v, acc, 0.0, k, k_head, k_tail, previous, keep, features, g)
         for i in range(n):
             acc[i] = acceleration(g[i], g[i + 1], inv_mass[i])
         to_record_layout(g, forces)
         return pe
 
-    return accelerations
+    return _cached(with_globals(accelerations, _FORCES=contact_forces))
+
+
+def _cached(function):
+    """``function`` compiled as every kernel is, kept in numba's on-disk cache."""
+    return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")(function)
 
 
 def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
     """The time-stepping loop (one numba function: the loop over steps is the hot path, every helper is
-    inlined into it)."""
+    inlined into it); kept in numba's on-disk cache (cache_key.py)."""
+    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _FORCES, _GAPS, _RECORD are
     tail_wall, preload, watch_gaps, stop = spec.tail_wall, spec.preload, spec.watch_gaps, spec.stop_at_peaks
     record = spec.record
     keep_peak_speed = tail_wall and LAWS[spec.law] == CONTINUUM_PLASTIC   # F_out's v_c (contact_law.C_PEAK_VC)
@@ -485,7 +496,6 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
     # 4th-order composition three Verlet sub-steps of weights (w1, w0, w1)
     weights = (1.0,) if spec.integrator == "verlet" else (YOSHIDA_W1, YOSHIDA_W0, YOSHIDA_W1)
 
-    @numba.njit(fastmath={"contract"}, error_model="numpy")
     def integrate(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, h, nsteps,
                   rec_every, rec_u, rec_v, rec_f, rec_pe, forces, events, step0):
         """Advance steps step0+1 … step0+nsteps; returns the last step taken.
@@ -494,6 +504,8 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
         initial state, filled by the caller). ``features`` (:func:`feature_arrays`)
         holds the preload's tail offset, the dashpots and the gaps where compiled in.
         """
+        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+            return step0
         n = u.shape[0]
         g = np.empty(n + 1)  # contact forces in chain order (contact_forces)
         t = n - 1
@@ -511,7 +523,7 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
                 s = w * h
                 for j in range(n):  # drift and first half kick
                     u[j], v[j] = drift(u[j], v[j], acc[j], s, 0.5 * s * s, 0.5 * s)
-                pe = contact_forces(u, v, acc, 0.5 * s, k, k_head, k_tail, previous, keep, features, g)
+                pe = _FORCES(u, v, acc, 0.5 * s, k, k_head, k_tail, previous, keep, features, g)
                 for j in range(n):  # vectorised: acc_j = (F_{j−1,j} − F_{j,j+1})/m_j, second half kick
                     acc[j], v[j] = kick(v[j], g[j], g[j + 1], inv_mass[j], 0.5 * s)
             vt = v[t]
@@ -527,9 +539,9 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
             a_prev = at
             u_prev = u[t]
             if record > 0 and step % rec_every == 0:
-                record_row(step // rec_every, u, v, g, pe, rec_u, rec_v, rec_f, rec_pe, forces)
+                _RECORD(step // rec_every, u, v, g, pe, rec_u, rec_v, rec_f, rec_pe, forces)
             if watch_gaps:
-                which = gap_closed(u, gaps, offset)
+                which = _GAPS(u, gaps, offset)
                 if which >= 0:  # the model's assumption has failed: stop, and say where
                     events[EV_GAP_FOUND] = 1.0
                     events[EV_GAP_STEP] = step
@@ -542,7 +554,7 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
         events[EV_A_PREV2] = a_prev2
         return step0 + nsteps
 
-    return integrate
+    return _cached(with_globals(integrate, _FORCES=contact_forces, _GAPS=gap_closed, _RECORD=record_row))
 
 
 def feature_arrays(grains: int, *, tail_offset_mm: float = 0.0, damping=None, gaps_mm=None, speed_scales=None,
