@@ -75,7 +75,8 @@ import numpy as np
 
 from .contact_law import (C_DMAX, C_DP, C_DY, C_FMAX, C_FPREV, C_IHMAX, C_MU, C_PEAK_VC, C_PREV, C_VC, C_WORK,
                           CONTINUUM_ELASTIC, CONTINUUM_PLASTIC, DAMPING, LAWS, NO_DAMPING, contact, continuum_contact,
-                          dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns, variable_contact)
+                          corrected_hertz, dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns,
+                          unloading_power, variable_contact)
 from .events import (EV_A_PREV2, EV_F_BRACKET, EV_F_FOUND, EV_F_STEP, EV_GAP_FOUND, EV_GAP_STEP,  # noqa: F401
                      EV_GAP_WHICH, EV_KE_BRACKET, EV_KE_FOUND, EV_KE_STEP, EV_N_BRACKET, EV_N_FOUND, EV_N_STEP,
                      EV_SIZE, EV_THRESHOLD, found_flags, peaks_known, tail_events)
@@ -89,8 +90,11 @@ F_DAMPING, F_GAP, F_TAIL_OFFSET, F_SPEED_SCALE, F_TABLE = 0, 1, 2, 3, 4
 F_WALL_TABLE = F_TABLE + 2
 #: With a continuum-calibrated law (contact.law = "continuum-*", continuum.py) the rows after the first three:
 #: each contact's c, c₂, δ_y, 1/V_y, s0 and (as floats) the rows of its master curve and yield factors in
-#: ``features``; then 1/du and 1/ds (F_KNOTS[0], [1]); then the curves' and the factors' rows (F_CURVES on).
-F_C, F_C2, F_DY, F_INV_VY, F_S0, F_CROW, F_FROW, F_KNOTS, F_CURVES = 3, 4, 5, 6, 7, 8, 9, 10, 11
+#: ``features``; then 1/du and 1/ds (F_KNOTS[0], [1]); a lower bound of its yield overlap at any speed (F_DY_LOW:
+#: δ_y·min r²·(1 − 1e-9), mm: x = δ/δ_y < 1 below it); then the curves' and the factors' rows (F_CURVES on).
+F_C, F_C2, F_DY, F_INV_VY, F_S0, F_CROW, F_FROW, F_KNOTS, F_DY_LOW, F_CURVES = 3, 4, 5, 6, 7, 8, 9, 10, 11, 12
+#: F_DY_LOW's margin below δ_y·min r²: more than the rounding of δ_y·r·r in contact_law.dynamic_overlap.
+DY_LOW_MARGIN = 1.0 - 1.0e-9
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -140,7 +144,8 @@ def force_spec(spec: KernelSpec) -> KernelSpec:
 @lru_cache(maxsize=64)
 def _forces_of(spec: KernelSpec):
     """The contact-force function of a :func:`force_spec` (one per force law, shared by its kernels)."""
-    return _contact_forces(spec, _one_contact(spec), _read_turns(spec))
+    one_contact = _one_contact(spec)
+    return _contact_forces(spec, one_contact, _read_turns(spec), _plastic_pairs(spec, one_contact))
 
 
 @lru_cache(maxsize=64)
@@ -175,49 +180,68 @@ def _one_contact(spec: KernelSpec):
 
 def _continuum_one_contact(spec: KernelSpec):
     """A continuum-calibrated law's contact (contact.law = "continuum-*")."""
+    law_at = _continuum_law_at(spec)
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+        """:func:`_continuum_law_at`'s contact j, the whole law."""
+        return law_at(d, stiffness, previous, j, inv_h, features, -1.0)
+
+    return one_contact
+
+
+@lru_cache(maxsize=64)
+def _continuum_law_at(spec: KernelSpec):
+    """A continuum-calibrated law's contact, with an unloading force given or not (one function per spec: numba
+    compiles a callee once for all its call sites)."""
     _, _, _, floor, law = _law_constants(spec)
     want_energy = spec.record_energy
     plastic = law == CONTINUUM_PLASTIC
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+    def law_at(d, stiffness, previous, j, inv_h, features, given):
         """contact_law.continuum_contact with K = ``stiffness`` and the contact's constants in ``features``
         column j (F_C …), its history rows C_* (contact_law.py); v_c is its largest (δ − δ_prev)·inv_h since
         it closed (inv_h = 0 at the evaluation at rest: no speed), reset while δ ≤ δ_p. The second value is the
         contact's energy: K·H(δ) for the elastic law, the work done on it Σ ½(F + F_prev)·(δ − δ_prev) (stored
-        and dissipated) for the plastic one.
+        and dissipated) for the plastic one. ``given`` ≥ 0 (plastic only): the contact is on its unloading
+        curve and this is F there (:func:`_plastic_pairs`); < 0: the law finds its branch and its force.
         """
         dd = d if d > floor else 0.0   # no subnormal numbers in the precursor (module docstring)
         dp = previous[C_DP, j]
         d_prev = previous[C_PREV, j]
         vc = previous[C_VC, j]
-        if plastic and inv_h > 0.0:
-            if dd <= dp or dd <= 0.0:
-                vc = 0.0
-            else:
-                speed = (d - d_prev) * inv_h
-                if speed > vc:
-                    vc = speed
+        if plastic:
+            vc = approach_speed(d, dd, dp, d_prev, vc, inv_h)
         dy = features[F_DY, j]
         dmax = previous[C_DMAX, j]
         if plastic:   # δ_y·r(v_c)², read only on the virgin curve and once per v_c (C_DY: 0 = not yet read)
             dy = previous[C_DY, j] if vc == previous[C_VC, j] else 0.0
+            read = dy
             if dy == 0.0 and dd >= dmax:
-                dy = dynamic_overlap(features[F_DY, j], vc, features[F_INV_VY, j], features,
-                                     int(features[F_FROW, j]), features[F_S0, j], features[F_KNOTS, 1])
-            previous[C_DY, j] = dy
+                if dd < features[F_DY_LOW, j]:   # below yield at any v_c: the bound serves (x < 1), not read
+                    dy = features[F_DY_LOW, j]
+                else:
+                    dy = dynamic_overlap(features[F_DY, j], vc, features[F_INV_VY, j], features,
+                                         int(features[F_FROW, j]), features[F_S0, j], features[F_KNOTS, 1])
+                    read = dy
+            previous[C_DY, j] = read
         cc, c2 = features[F_C, j], features[F_C2, j]
-        f, dmax, fmax, dp, ihmax, mu = continuum_contact(
-            dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
-            previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic)
+        if plastic and given >= 0.0:   # unloading (contact_law.continuum_contact's last branch): no history changes
+            f = given
+        else:
+            f, dmax, fmax, dp, ihmax, mu = continuum_contact(
+                dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
+                previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic, FAST_POWER)
         pe = 0.0
         if plastic:
-            work = previous[C_WORK, j] + 0.5 * (f + previous[C_FPREV, j]) * (d - d_prev)
-            previous[C_DMAX, j] = dmax
-            previous[C_FMAX, j] = fmax
-            previous[C_DP, j] = dp
-            previous[C_IHMAX, j] = ihmax
-            previous[C_MU, j] = mu
+            work = work_done(previous[C_WORK, j], f, previous[C_FPREV, j], d, d_prev)
+            if given < 0.0:
+                previous[C_DMAX, j] = dmax
+                previous[C_FMAX, j] = fmax
+                previous[C_DP, j] = dp
+                previous[C_IHMAX, j] = ihmax
+                previous[C_MU, j] = mu
             previous[C_VC, j] = vc
             previous[C_WORK, j] = work
             previous[C_FPREV, j] = f
@@ -228,7 +252,97 @@ def _continuum_one_contact(spec: KernelSpec):
         previous[C_PREV, j] = d
         return f, pe
 
-    return one_contact
+    return law_at
+
+
+@numba.njit(inline="always")
+def approach_speed(d, dd, dp, d_prev, vc, inv_h):
+    """A plastic contact's v_c (mm/µs): the largest (δ − δ_prev)·inv_h since it closed, 0 while δ ≤ δ_p (or open);
+    kept at the evaluation at rest (inv_h = 0). ``dd`` is δ clipped at the floor."""
+    if inv_h > 0.0:
+        if dd <= dp or dd <= 0.0:
+            vc = 0.0
+        else:
+            speed = (d - d_prev) * inv_h
+            if speed > vc:
+                vc = speed
+    return vc
+
+
+@numba.njit(inline="always")
+def work_done(work, f, f_prev, d, d_prev):
+    """The work done on a contact so far, W + ½(F + F_prev)·(δ − δ_prev) (J = kN·mm: stored and dissipated)."""
+    return work + 0.5 * (f + f_prev) * (d - d_prev)
+
+
+#: The plastic kernels take the unloading curve's power from discrete.power.unit_power (contact_law.unloading_force).
+FAST_POWER = True
+
+
+def _plastic_pairs(spec: KernelSpec, one_contact):
+    """The pairs' forces of the continuum-plastic law, with the unloading curves' powers in one vector loop
+    (contact.law = "continuum-plastic*").
+
+    Most closed contacts of a chain are on their unloading curves at any step, and F_max·ratio^μ there was half
+    of this kernel's time (glibc's ``pow``, called contact by contact). So three passes over the pairs: the first
+    puts each unloading pair's ratio h(δ − δ_p)/h(δ_max − δ_p) into g[i + 1] (0 for the others); the second,
+    branch-free and without a call, so that LLVM vectorises it, makes it F_max·ratio^μ
+    (:func:`contact_law.unloading_force`'s fast form, discrete/power.py); the third is :func:`one_contact` with
+    that force taken as given for an unloading pair (the v_c, the work, the history), the whole law for the
+    others. Every other number is one_contact's.
+    """
+    if LAWS[spec.law] != CONTINUUM_PLASTIC:
+        return _nothing_6
+    floor = open_below(spec.exponent)
+    law_at = _continuum_law_at(spec)
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def plastic_pairs(u, k, previous, inv_h, features, g):
+        """Pair i's force into g[i + 1] and its history (column i) from the displacements ``u``; 1/h = ``inv_h``
+        (0 at rest: v_c is kept). Returns the pairs' work Σ W."""
+        n = u.shape[0]
+        for i in range(n - 1):   # the unloading pairs' ratios
+            d = u[i] - u[i + 1]
+            dd = d if d > floor else 0.0
+            dp = previous[C_DP, i]
+            ratio = 0.0
+            if (dd > dp) & (dd < previous[C_DMAX, i]) & (dp != 0.0):   # unloading (or reloading below δ_max)
+                s = dd - dp
+                ratio = (s * math.sqrt(s) * (1.0 + features[F_C2, i] * s) + features[F_C, i] * s * s) * \
+                    previous[C_IHMAX, i]
+            g[i + 1] = ratio
+        for i in range(n - 1):   # vectorised: F_max·ratio^μ
+            g[i + 1] = unloading_power(g[i + 1], previous[C_FMAX, i], previous[C_MU, i])
+        pe = 0.0
+        for i in range(n - 1):   # law_at, the history's arrays read here (an array passed down costs refcounts)
+            d = u[i] - u[i + 1]
+            dd = d if d > floor else 0.0
+            dp = previous[C_DP, i]
+            if dd >= previous[C_DMAX, i] and dd > dp:   # virgin loading: the whole law
+                g[i + 1], e = law_at(d, k[i], previous, i, inv_h, features, -1.0)
+                pe += e
+                continue
+            vc0 = previous[C_VC, i]
+            d_prev = previous[C_PREV, i]
+            vc = approach_speed(d, dd, dp, d_prev, vc0, inv_h)
+            if dd <= dp:   # open (contact_law.continuum_contact's first branch)
+                f = 0.0
+            elif dp == 0.0:   # below δ_max, never yielded: the elastic law
+                f = corrected_hertz(dd, k[i], features[F_C, i], features[F_C2, i])
+            else:   # on the unloading curve: F from the vector pass
+                f = g[i + 1]
+            if vc != vc0:   # the cached yield overlap was for the old v_c (law_at)
+                previous[C_DY, i] = 0.0
+            work = work_done(previous[C_WORK, i], f, previous[C_FPREV, i], d, d_prev)
+            previous[C_VC, i] = vc
+            previous[C_WORK, i] = work
+            previous[C_FPREV, i] = f
+            previous[C_PREV, i] = d
+            g[i + 1] = f
+            pe += work
+        return pe
+
+    return plastic_pairs
 
 
 def _law_one_contact(spec: KernelSpec):
@@ -292,6 +406,11 @@ def _nothing_3(a, b, c):
 
 
 @numba.njit(inline="always")
+def _nothing_6(a, b, c, d, e, f):
+    return 0.0
+
+
+@numba.njit(inline="always")
 def _nothing_10(a, b, c, d, e, f, g, h, i, j):
     pass
 
@@ -332,7 +451,7 @@ def _read_turns(spec: KernelSpec):
     return read_turns
 
 
-def _contact_forces(spec: KernelSpec, one_contact, read_turns):
+def _contact_forces(spec: KernelSpec, one_contact, read_turns, plastic_pairs):
     """Every contact's force (pairs, and the walls that exist) from the state, as ``spec`` asks."""
     head_wall, tail_wall, preload, variable = spec.head_wall, spec.tail_wall, spec.preload, spec.variable
     damped = DAMPING[spec.damping] != NO_DAMPING
@@ -357,7 +476,8 @@ def _contact_forces(spec: KernelSpec, one_contact, read_turns):
             read_turns(u, previous, features)
         if speeds:
             inv_h = 0.5 / hk if hk > 0.0 else 0.0
-        for i in range(n - 1):
+            pe = plastic_pairs(u, k, previous, inv_h, features, g)
+        for i in range(n - 1 if not speeds else 0):
             c, rate = 0.0, 0.0
             if damped:
                 c, rate = features[F_DAMPING, i], (v[i] + hk * acc[i]) - (v[i + 1] + hk * acc[i + 1])
@@ -596,8 +716,9 @@ def _continuum_features(grains: int, law) -> np.ndarray:
 
     first_factor = F_CURVES + curves.shape[0]
     features = np.zeros((first_factor + factors.shape[0], width))
+    dy_low = law.dy0 * np.min(factors * factors, axis=1)[law.frow] * DY_LOW_MARGIN
     for row, values in ((F_C, law.c), (F_C2, law.c2), (F_DY, law.dy0), (F_INV_VY, law.inv_vy), (F_S0, law.s0),
-                        (F_CROW, F_CURVES + law.crow), (F_FROW, first_factor + law.frow)):
+                        (F_CROW, F_CURVES + law.crow), (F_FROW, first_factor + law.frow), (F_DY_LOW, dy_low)):
         features[row, :grains + 1] = values
     features[F_KNOTS, :2] = law.inv_du, law.inv_ds
     features[F_CURVES:first_factor] = padded(curves, [i % 3 == 0 for i in range(curves.shape[0])])
