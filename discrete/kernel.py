@@ -144,8 +144,9 @@ def force_spec(spec: KernelSpec) -> KernelSpec:
 @lru_cache(maxsize=64)
 def _forces_of(spec: KernelSpec):
     """The contact-force function of a :func:`force_spec` (one per force law, shared by its kernels)."""
-    one_contact = _one_contact(spec)
-    return _contact_forces(spec, one_contact, _read_turns(spec), _plastic_pairs(spec, one_contact))
+    # the plastic law's contacts are all in _plastic_contacts: the generic loops' call sites get an empty law
+    one_contact = _no_contact if LAWS[spec.law] == CONTINUUM_PLASTIC else _one_contact(spec)
+    return _contact_forces(spec, one_contact, _read_turns(spec), _plastic_contacts(spec))
 
 
 @lru_cache(maxsize=64)
@@ -185,27 +186,26 @@ def _continuum_one_contact(spec: KernelSpec):
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
     def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
         """:func:`_continuum_law_at`'s contact j, the whole law."""
-        return law_at(d, stiffness, previous, j, inv_h, features, -1.0)
+        return law_at(d, stiffness, previous, j, inv_h, features)
 
     return one_contact
 
 
 @lru_cache(maxsize=64)
 def _continuum_law_at(spec: KernelSpec):
-    """A continuum-calibrated law's contact, with an unloading force given or not (one function per spec: numba
-    compiles a callee once for all its call sites)."""
+    """A continuum-calibrated law's contact (one function per spec, for :func:`_continuum_one_contact` and
+    :func:`_plastic_contacts`)."""
     _, _, _, floor, law = _law_constants(spec)
     want_energy = spec.record_energy
     plastic = law == CONTINUUM_PLASTIC
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def law_at(d, stiffness, previous, j, inv_h, features, given):
+    def law_at(d, stiffness, previous, j, inv_h, features):
         """contact_law.continuum_contact with K = ``stiffness`` and the contact's constants in ``features``
         column j (F_C …), its history rows C_* (contact_law.py); v_c is its largest (δ − δ_prev)·inv_h since
         it closed (inv_h = 0 at the evaluation at rest: no speed), reset while δ ≤ δ_p. The second value is the
         contact's energy: K·H(δ) for the elastic law, the work done on it Σ ½(F + F_prev)·(δ − δ_prev) (stored
-        and dissipated) for the plastic one. ``given`` ≥ 0 (plastic only): the contact is on its unloading
-        curve and this is F there (:func:`_plastic_pairs`); < 0: the law finds its branch and its force.
+        and dissipated) for the plastic one.
         """
         dd = d if d > floor else 0.0   # no subnormal numbers in the precursor (module docstring)
         dp = previous[C_DP, j]
@@ -227,21 +227,17 @@ def _continuum_law_at(spec: KernelSpec):
                     read = dy
             previous[C_DY, j] = read
         cc, c2 = features[F_C, j], features[F_C2, j]
-        if plastic and given >= 0.0:   # unloading (contact_law.continuum_contact's last branch): no history changes
-            f = given
-        else:
-            f, dmax, fmax, dp, ihmax, mu = continuum_contact(
-                dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
-                previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic, FAST_POWER)
+        f, dmax, fmax, dp, ihmax, mu = continuum_contact(
+            dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
+            previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic, True)
         pe = 0.0
         if plastic:
             work = work_done(previous[C_WORK, j], f, previous[C_FPREV, j], d, d_prev)
-            if given < 0.0:
-                previous[C_DMAX, j] = dmax
-                previous[C_FMAX, j] = fmax
-                previous[C_DP, j] = dp
-                previous[C_IHMAX, j] = ihmax
-                previous[C_MU, j] = mu
+            previous[C_DMAX, j] = dmax
+            previous[C_FMAX, j] = fmax
+            previous[C_DP, j] = dp
+            previous[C_IHMAX, j] = ihmax
+            previous[C_MU, j] = mu
             previous[C_VC, j] = vc
             previous[C_WORK, j] = work
             previous[C_FPREV, j] = f
@@ -275,31 +271,30 @@ def work_done(work, f, f_prev, d, d_prev):
     return work + 0.5 * (f + f_prev) * (d - d_prev)
 
 
-#: The plastic kernels take the unloading curve's power from discrete.power.unit_power (contact_law.unloading_force).
-FAST_POWER = True
-
-
-def _plastic_pairs(spec: KernelSpec, one_contact):
-    """The pairs' forces of the continuum-plastic law, with the unloading curves' powers in one vector loop
-    (contact.law = "continuum-plastic*").
+def _plastic_contacts(spec: KernelSpec):
+    """Every contact's force of the continuum-plastic law (contact.law = "continuum-plastic*"), the pairs' unloading
+    curves' powers in one vector loop.
 
     Most closed contacts of a chain are on their unloading curves at any step, and F_max·ratio^μ there was half
-    of this kernel's time (glibc's ``pow``, called contact by contact). So three passes over the pairs: the first
-    puts each unloading pair's ratio h(δ − δ_p)/h(δ_max − δ_p) into g[i + 1] (0 for the others); the second,
-    branch-free and without a call, so that LLVM vectorises it, makes it F_max·ratio^μ
-    (:func:`contact_law.unloading_force`'s fast form, discrete/power.py); the third is :func:`one_contact` with
-    that force taken as given for an unloading pair (the v_c, the work, the history), the whole law for the
-    others. Every other number is one_contact's.
+    of this kernel's time (glibc's ``pow``, contact by contact, in a loop that could not vectorise). So three
+    passes: the first puts each unloading pair's ratio h(δ − δ_p)/h(δ_max − δ_p) into g[i + 1] (0 for the
+    others); the second, branch-free and without a call, so that LLVM vectorises it, makes it F_max·ratio^μ
+    (contact_law.unloading_power, discrete/power.py); the third, over the pairs and then the walls, gives an open
+    or unloading contact its force and history here and a virgin one (δ ≥ δ_max) the whole law,
+    :func:`_continuum_law_at`. The history rows are read and written in this loop, not in a function it calls:
+    an array passed to an inlined function costs a reference count up and down per call (numba), which was a
+    third of this kernel's time. The numbers are law_at's: the same operations.
     """
     if LAWS[spec.law] != CONTINUUM_PLASTIC:
-        return _nothing_6
+        return _nothing_8
     floor = open_below(spec.exponent)
     law_at = _continuum_law_at(spec)
+    head_wall, tail_wall, preload = spec.head_wall, spec.tail_wall, spec.preload
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def plastic_pairs(u, k, previous, inv_h, features, g):
-        """Pair i's force into g[i + 1] and its history (column i) from the displacements ``u``; 1/h = ``inv_h``
-        (0 at rest: v_c is kept). Returns the pairs' work Σ W."""
+    def plastic_contacts(u, k, k_head, k_tail, previous, inv_h, features, g):
+        """Each contact's force into ``g`` (chain order, contact_forces) and its history (history order) from the
+        displacements ``u``; 1/h = ``inv_h`` (0 at rest: v_c is kept). Returns the contacts' work Σ W (J)."""
         n = u.shape[0]
         for i in range(n - 1):   # the unloading pairs' ratios
             d = u[i] - u[i + 1]
@@ -313,36 +308,54 @@ def _plastic_pairs(spec: KernelSpec, one_contact):
             g[i + 1] = ratio
         for i in range(n - 1):   # vectorised: F_max·ratio^μ
             g[i + 1] = unloading_power(g[i + 1], previous[C_FMAX, i], previous[C_MU, i])
+        g[0] = 0.0
+        g[n] = 0.0
         pe = 0.0
-        for i in range(n - 1):   # law_at, the history's arrays read here (an array passed down costs refcounts)
-            d = u[i] - u[i + 1]
+        for j in range(n + 1):   # pairs (column j, slot j + 1), then the head wall (n − 1, 0), the tail wall (n, n)
+            if j < n - 1:
+                d, stiffness, slot = u[j] - u[j + 1], k[j], j + 1
+            elif j == n - 1:
+                if not head_wall:
+                    continue
+                d, stiffness, slot = -u[0], k_head, 0
+            else:
+                if not tail_wall:
+                    continue
+                d, stiffness, slot = u[n - 1], k_tail, n
+                if preload:
+                    d = u[n - 1] + features[F_TAIL_OFFSET, 0]
             dd = d if d > floor else 0.0
-            dp = previous[C_DP, i]
-            if dd >= previous[C_DMAX, i] and dd > dp:   # virgin loading: the whole law
-                g[i + 1], e = law_at(d, k[i], previous, i, inv_h, features, -1.0)
+            dp = previous[C_DP, j]
+            dmax = previous[C_DMAX, j]
+            if dd >= dmax and dd > dp:   # virgin loading: the whole law
+                g[slot], e = law_at(d, stiffness, previous, j, inv_h, features)
                 pe += e
                 continue
-            vc0 = previous[C_VC, i]
-            d_prev = previous[C_PREV, i]
+            vc0 = previous[C_VC, j]
+            d_prev = previous[C_PREV, j]
             vc = approach_speed(d, dd, dp, d_prev, vc0, inv_h)
             if dd <= dp:   # open (contact_law.continuum_contact's first branch)
                 f = 0.0
             elif dp == 0.0:   # below δ_max, never yielded: the elastic law
-                f = corrected_hertz(dd, k[i], features[F_C, i], features[F_C2, i])
-            else:   # on the unloading curve: F from the vector pass
-                f = g[i + 1]
+                f = corrected_hertz(dd, stiffness, features[F_C, j], features[F_C2, j])
+            elif j < n - 1:   # on the unloading curve: F from the vector pass
+                f = g[slot]
+            else:
+                s = dd - dp
+                f = unloading_power((s * math.sqrt(s) * (1.0 + features[F_C2, j] * s) + features[F_C, j] * s * s)
+                                    * previous[C_IHMAX, j], previous[C_FMAX, j], previous[C_MU, j])
             if vc != vc0:   # the cached yield overlap was for the old v_c (law_at)
-                previous[C_DY, i] = 0.0
-            work = work_done(previous[C_WORK, i], f, previous[C_FPREV, i], d, d_prev)
-            previous[C_VC, i] = vc
-            previous[C_WORK, i] = work
-            previous[C_FPREV, i] = f
-            previous[C_PREV, i] = d
-            g[i + 1] = f
+                previous[C_DY, j] = 0.0
+            work = work_done(previous[C_WORK, j], f, previous[C_FPREV, j], d, d_prev)
+            previous[C_VC, j] = vc
+            previous[C_WORK, j] = work
+            previous[C_FPREV, j] = f
+            previous[C_PREV, j] = d
+            g[slot] = f
             pe += work
         return pe
 
-    return plastic_pairs
+    return plastic_contacts
 
 
 def _law_one_contact(spec: KernelSpec):
@@ -406,8 +419,13 @@ def _nothing_3(a, b, c):
 
 
 @numba.njit(inline="always")
-def _nothing_6(a, b, c, d, e, f):
+def _nothing_8(a, b, c, d, e, f, g, h):
     return 0.0
+
+
+@numba.njit(inline="always")
+def _no_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+    return 0.0, 0.0
 
 
 @numba.njit(inline="always")
@@ -451,7 +469,7 @@ def _read_turns(spec: KernelSpec):
     return read_turns
 
 
-def _contact_forces(spec: KernelSpec, one_contact, read_turns, plastic_pairs):
+def _contact_forces(spec: KernelSpec, one_contact, read_turns, plastic_contacts):
     """Every contact's force (pairs, and the walls that exist) from the state, as ``spec`` asks."""
     head_wall, tail_wall, preload, variable = spec.head_wall, spec.tail_wall, spec.preload, spec.variable
     damped = DAMPING[spec.damping] != NO_DAMPING
@@ -476,8 +494,8 @@ def _contact_forces(spec: KernelSpec, one_contact, read_turns, plastic_pairs):
             read_turns(u, previous, features)
         if speeds:
             inv_h = 0.5 / hk if hk > 0.0 else 0.0
-            pe = plastic_pairs(u, k, previous, inv_h, features, g)
-        for i in range(n - 1 if not speeds else 0):
+            return plastic_contacts(u, k, k_head, k_tail, previous, inv_h, features, g)
+        for i in range(n - 1):   # (dead for the plastic law)
             c, rate = 0.0, 0.0
             if damped:
                 c, rate = features[F_DAMPING, i], (v[i] + hk * acc[i]) - (v[i + 1] + hk * acc[i + 1])
