@@ -64,7 +64,6 @@ import math
 
 import numba
 
-from .power import unit_power
 from .restitution import located_factor, seed_factor
 
 #: A contact is open while δ^(n−1) is below this (no subnormal numbers are formed).
@@ -319,37 +318,14 @@ def dynamic_overlap(dy, speed, inv_vy, factors, row, s0, inv_ds):
 
 
 @numba.njit(inline="always")
-def unloading_force(s, c, c2, ihmax, fmax, mu, fast):
-    """F_max·(h(s)/h(δ_max − δ_p))^μ at s = δ − δ_p > 0 on the unloading curve, ``ihmax`` = 1/h(δ_max − δ_p).
-
-    ``fast`` (a compile-time constant): the power by :func:`unloading_power` (no libm call, so a loop over
-    contacts vectorises; within a few ulp of ``**``); else ``ratio**μ``.
-    """
-    ratio = (s * math.sqrt(s) * (1.0 + c2 * s) + c * s * s) * ihmax
-    if fast:
-        return unloading_power(ratio, fmax, mu)
-    return fmax * ratio if mu == 1.0 else fmax * ratio**mu
-
-
-@numba.njit(inline="always")
-def unloading_power(ratio, fmax, mu):
-    """F_max·ratio^μ by :func:`discrete.power.unit_power` (no branch, no call: a loop of these vectorises).
-
-    ratio = h(δ − δ_p)/h(δ_max − δ_p) ∈ (0, 1] is a normal number on an unloading curve: δ − δ_p is at least
-    one ulp of δ_p > 0. ratio = 0 gives 0.
-    """
-    return fmax * unit_power(ratio, mu)
-
-
-@numba.njit(inline="always")
-def continuum_contact(d, k, c, c2, dy, dmax, fmax, dp, ihmax, mu, curves, row, inv_du, plastic, fast=False):
+def continuum_contact(d, k, c, c2, dy, dmax, fmax, dp, ihmax, mu, curves, row, inv_du, plastic):
     """(F, δ_max, F_max, δ_p, 1/h(δ_max − δ_p), μ) of one continuum-calibrated contact at overlap ``d`` (mm).
 
     ``plastic`` (a compile-time constant) False: the corrected Hertz law, no history used. True: virgin
     loading F = K·h(δ)·φ(δ/δ_y) at δ ≥ δ_max (φ = 1 at x ≤ 1), which sets δ_max, F_max, δ_p = max(ρ·δ_max, δ_p),
     μ; unloading and reloading F = F_max·(h(δ − δ_p)/h(δ_max − δ_p))^μ below δ_max (the elastic law while
     δ_p = 0); 0 at δ ≤ δ_p (open: the history is kept). ``dy`` is the contact's yield overlap at its v_c
-    (:func:`dynamic_overlap`). ``fast``: the unloading curve's power as :func:`unloading_force`.
+    (:func:`dynamic_overlap`).
     """
     if not plastic:
         dd = d if d > 0.0 else 0.0
@@ -371,7 +347,10 @@ def continuum_contact(d, k, c, c2, dy, dmax, fmax, dp, ihmax, mu, curves, row, i
         return f, d, f, dp, ihmax, mu
     if dp == 0.0:
         return corrected_hertz(d, k, c, c2), dmax, fmax, dp, ihmax, mu
-    return unloading_force(d - dp, c, c2, ihmax, fmax, mu, fast), dmax, fmax, dp, ihmax, mu
+    s = d - dp
+    ratio = (s * math.sqrt(s) * (1.0 + c2 * s) + c * s * s) * ihmax
+    f = fmax * ratio if mu == 1.0 else fmax * ratio**mu   # (the plastic kernel: power.unit_power, within a few ulp)
+    return f, dmax, fmax, dp, ihmax, mu
 
 
 def continuum_arrays(curves: dict, width: int = 0):

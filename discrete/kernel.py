@@ -76,10 +76,11 @@ import numpy as np
 from .contact_law import (C_DMAX, C_DP, C_DY, C_FMAX, C_FPREV, C_IHMAX, C_MU, C_PEAK_VC, C_PREV, C_VC, C_WORK,
                           CONTINUUM_ELASTIC, CONTINUUM_PLASTIC, DAMPING, LAWS, NO_DAMPING, contact, continuum_contact,
                           corrected_hertz, dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns,
-                          unloading_power, variable_contact)
+                          variable_contact)
 from .events import (EV_A_PREV2, EV_F_BRACKET, EV_F_FOUND, EV_F_STEP, EV_GAP_FOUND, EV_GAP_STEP,  # noqa: F401
                      EV_GAP_WHICH, EV_KE_BRACKET, EV_KE_FOUND, EV_KE_STEP, EV_N_BRACKET, EV_N_FOUND, EV_N_STEP,
                      EV_SIZE, EV_THRESHOLD, found_flags, peaks_known, tail_events)
+from .power import unit_power
 from .verlet import acceleration, drift, kick
 from .restitution import H_FACTOR, H_KEEP, H_PREV, H_PREV2, H_VMAX
 
@@ -229,7 +230,7 @@ def _continuum_law_at(spec: KernelSpec):
         cc, c2 = features[F_C, j], features[F_C2, j]
         f, dmax, fmax, dp, ihmax, mu = continuum_contact(
             dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
-            previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic, True)
+            previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic)
         pe = 0.0
         if plastic:
             work = work_done(previous[C_WORK, j], f, previous[C_FPREV, j], d, d_prev)
@@ -266,6 +267,18 @@ def approach_speed(d, dd, dp, d_prev, vc, inv_h):
 
 
 @numba.njit(inline="always")
+def ratio_of(d, floor, dp, dmax, c, c2, ihmax):
+    """h(δ − δ_p)/h(δ_max − δ_p) of a plastic contact at overlap ``d`` on its unloading curve (δ_p < δ < δ_max,
+    δ_p > 0: the ratio of contact_law.continuum_contact's last branch, the same operations), else 0. On the curve it
+    is a normal number in (0, 1] (δ − δ_p is at least an ulp of δ_p), as power.unit_power needs."""
+    dd = d if d > floor else 0.0
+    if (dd > dp) & (dd < dmax) & (dp != 0.0):
+        s = dd - dp
+        return (s * math.sqrt(s) * (1.0 + c2 * s) + c * s * s) * ihmax
+    return 0.0
+
+
+@numba.njit(inline="always")
 def work_done(work, f, f_prev, d, d_prev):
     """The work done on a contact so far, W + ½(F + F_prev)·(δ − δ_prev) (J = kN·mm: stored and dissipated)."""
     return work + 0.5 * (f + f_prev) * (d - d_prev)
@@ -279,7 +292,7 @@ def _plastic_contacts(spec: KernelSpec):
     of this kernel's time (glibc's ``pow``, contact by contact, in a loop that could not vectorise). So three
     passes: the first puts each unloading pair's ratio h(δ − δ_p)/h(δ_max − δ_p) into g[i + 1] (0 for the
     others); the second, branch-free and without a call, so that LLVM vectorises it, makes it F_max·ratio^μ
-    (contact_law.unloading_power, discrete/power.py); the third, over the pairs and then the walls, gives an open
+    (power.unit_power); the third, over the pairs and then the walls, gives an open
     or unloading contact its force and history here and a virgin one (δ ≥ δ_max) the whole law,
     :func:`_continuum_law_at`. The history rows are read and written in this loop, not in a function it calls:
     an array passed to an inlined function costs a reference count up and down per call (numba), which was a
@@ -296,34 +309,27 @@ def _plastic_contacts(spec: KernelSpec):
         """Each contact's force into ``g`` (chain order, contact_forces) and its history (history order) from the
         displacements ``u``; 1/h = ``inv_h`` (0 at rest: v_c is kept). Returns the contacts' work Σ W (J)."""
         n = u.shape[0]
-        for i in range(n - 1):   # the unloading pairs' ratios
-            d = u[i] - u[i + 1]
-            dd = d if d > floor else 0.0
-            dp = previous[C_DP, i]
-            ratio = 0.0
-            if (dd > dp) & (dd < previous[C_DMAX, i]) & (dp != 0.0):   # unloading (or reloading below δ_max)
-                s = dd - dp
-                ratio = (s * math.sqrt(s) * (1.0 + features[F_C2, i] * s) + features[F_C, i] * s * s) * \
-                    previous[C_IHMAX, i]
-            g[i + 1] = ratio
-        for i in range(n - 1):   # vectorised: F_max·ratio^μ
-            g[i + 1] = unloading_power(g[i + 1], previous[C_FMAX, i], previous[C_MU, i])
-        g[0] = 0.0
-        g[n] = 0.0
+        d_tail = u[n - 1] + features[F_TAIL_OFFSET, 0] if preload else u[n - 1]
+        for j in range(n + 1):   # the unloading contacts' ratios, in history order (pairs, head wall, tail wall)
+            d = u[j] - u[j + 1] if j < n - 1 else (-u[0] if j == n - 1 else d_tail)
+            g[j] = ratio_of(d, floor, previous[C_DP, j], previous[C_DMAX, j], features[F_C, j], features[F_C2, j],
+                            previous[C_IHMAX, j])
+        for j in range(n + 1):   # vectorised: F_max·ratio^μ
+            g[j] = previous[C_FMAX, j] * unit_power(g[j], previous[C_MU, j])
         pe = 0.0
-        for j in range(n + 1):   # pairs (column j, slot j + 1), then the head wall (n − 1, 0), the tail wall (n, n)
+        carry = g[0]
+        for j in range(n + 1):   # into chain order: pair j to slot j + 1, the head wall (n − 1) to 0, the tail (n) to n
+            unloading = carry    # contact j's F_max·ratio^μ; the next one's is read before its slot is written
+            carry = g[j + 1] if j < n else 0.0
             if j < n - 1:
                 d, stiffness, slot = u[j] - u[j + 1], k[j], j + 1
             elif j == n - 1:
-                if not head_wall:
-                    continue
                 d, stiffness, slot = -u[0], k_head, 0
             else:
-                if not tail_wall:
-                    continue
-                d, stiffness, slot = u[n - 1], k_tail, n
-                if preload:
-                    d = u[n - 1] + features[F_TAIL_OFFSET, 0]
+                d, stiffness, slot = d_tail, k_tail, n
+            if (j == n - 1 and not head_wall) or (j == n and not tail_wall):
+                g[slot] = 0.0
+                continue
             dd = d if d > floor else 0.0
             dp = previous[C_DP, j]
             dmax = previous[C_DMAX, j]
@@ -338,12 +344,8 @@ def _plastic_contacts(spec: KernelSpec):
                 f = 0.0
             elif dp == 0.0:   # below δ_max, never yielded: the elastic law
                 f = corrected_hertz(dd, stiffness, features[F_C, j], features[F_C2, j])
-            elif j < n - 1:   # on the unloading curve: F from the vector pass
-                f = g[slot]
-            else:
-                s = dd - dp
-                f = unloading_power((s * math.sqrt(s) * (1.0 + features[F_C2, j] * s) + features[F_C, j] * s * s)
-                                    * previous[C_IHMAX, j], previous[C_FMAX, j], previous[C_MU, j])
+            else:   # on the unloading curve
+                f = unloading
             if vc != vc0:   # the cached yield overlap was for the old v_c (law_at)
                 previous[C_DY, j] = 0.0
             work = work_done(previous[C_WORK, j], f, previous[C_FPREV, j], d, d_prev)

@@ -66,8 +66,13 @@ def float_of(typingctx, n):
 
 
 @numba.njit(inline="always")
-def log_normal(x):
-    """ln x for a normal x > 0 (fdlibm's method, module docstring)."""
+def unit_power(x, mu):
+    """x^μ = x·exp((μ − 1)·ln x) for a normal x > 0 (module docstring); x exactly for μ = 1, 0 for x = 0.
+
+    One function, not a ln and an exp called from it: numba inlines every ``inline="always"`` call site anew, and
+    the plastic kernel's compile time counts each.
+    """
+    # ln x (fdlibm): x = 2^k·(1 + f), 1 + f ∈ [√2/2, √2)
     ix = bits_of(x) + (ONE_HI - SQRT_HALF_HI)
     kf = float_of((ix >> 52) | SHIFT_BITS) - (SHIFT + 1023.0)    # k as a double: no int → float conversion
     f = float_of((ix & MANTISSA) + SQRT_HALF_HI) - 1.0
@@ -77,25 +82,15 @@ def log_normal(x):
     w = z * z
     t1 = w * (LG2 + w * (LG4 + w * LG6))
     t2 = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7)))
-    r = t2 + t1
-    return s * (hfsq + r) + kf * LN2_LO - hfsq + f + kf * LN2_HI
-
-
-@numba.njit(inline="always")
-def exp_of(y):
-    """exp y for −708 ≤ y ≤ 709 (fdlibm's method, module docstring)."""
+    ln_x = s * (hfsq + (t2 + t1)) + kf * LN2_LO - hfsq + f + kf * LN2_HI
+    # exp y (fdlibm): y = k·ln2 + r, |r| ≤ ln2/2
+    y = (mu - 1.0) * ln_x
     t = INV_LN2 * y + SHIFT            # k = round(y/ln2) in the low bits of t
-    kf = t - SHIFT
-    hi = y - kf * LN2_HI
-    lo = kf * LN2_LO
+    ke = t - SHIFT
+    hi = y - ke * LN2_HI
+    lo = ke * LN2_LO
     r = hi - lo
     rr = r * r
     c = r - rr * (P1 + rr * (P2 + rr * (P3 + rr * (P4 + rr * P5))))
     e = 1.0 + (r * c / (2.0 - c) - lo + hi)
-    return e * float_of((bits_of(t) - SHIFT_BITS + 1023) << 52)
-
-
-@numba.njit(inline="always")
-def unit_power(x, mu):
-    """x^μ = x·exp((μ − 1)·ln x) for a normal x > 0 (module docstring); x exactly for μ = 1."""
-    return x * exp_of((mu - 1.0) * log_normal(x))
+    return x * (e * float_of((bits_of(t) - SHIFT_BITS + 1023) << 52))
