@@ -285,18 +285,20 @@ def work_done(work, f, f_prev, d, d_prev):
 
 
 def _plastic_contacts(spec: KernelSpec):
-    """Every contact's force of the continuum-plastic law (contact.law = "continuum-plastic*"), the pairs' unloading
+    """Every contact's force of the continuum-plastic law (contact.law = "continuum-plastic*"), the unloading
     curves' powers in one vector loop.
 
     Most closed contacts of a chain are on their unloading curves at any step, and F_max·ratio^μ there was half
     of this kernel's time (glibc's ``pow``, contact by contact, in a loop that could not vectorise). So three
-    passes: the first puts each unloading pair's ratio h(δ − δ_p)/h(δ_max − δ_p) into g[i + 1] (0 for the
-    others); the second, branch-free and without a call, so that LLVM vectorises it, makes it F_max·ratio^μ
-    (power.unit_power); the third, over the pairs and then the walls, gives an open
-    or unloading contact its force and history here and a virgin one (δ ≥ δ_max) the whole law,
+    passes over the contacts in history order (pairs, head wall, tail wall): the first puts each unloading
+    contact's ratio h(δ − δ_p)/h(δ_max − δ_p) into g[j] (:func:`ratio_of`, 0 for the others); the second,
+    branch-free and without a call, so that LLVM vectorises it, makes it F_max·ratio^μ (power.unit_power); the
+    third moves the forces into chain order (g[j] is read before its slot is written) and gives an open or
+    unloading contact its force and history here, a virgin one (δ ≥ δ_max) the whole law,
     :func:`_continuum_law_at`. The history rows are read and written in this loop, not in a function it calls:
     an array passed to an inlined function costs a reference count up and down per call (numba), which was a
-    third of this kernel's time. The numbers are law_at's: the same operations.
+    third of this kernel's time. The numbers are law_at's (contact_law.continuum_contact's), the same
+    operations, but for the power: within a few ulp of ``**`` (power.py).
     """
     if LAWS[spec.law] != CONTINUUM_PLASTIC:
         return _nothing_8

@@ -9,13 +9,15 @@ and a loop that calls it is not vectorised. :func:`unit_power` computes
 with ln and exp in the forms of fdlibm's ``__ieee754_log`` and ``__ieee754_exp`` (Sun Microsystems, 1993;
 as in musl's log.c and exp.c): ln x = k·ln2 + ln(1 + f) with 1 + f ∈ [√2/2, √2), ln(1 + f) from
 s = f/(2 + f) and a degree-14 polynomial in s; exp y = 2^k·exp(r), |r| ≤ ln2/2, from its Remez rational
-form. Each is within 1 ulp; μ − 1 is small (the fitted μ are 0.9–1), so the product's error stays near
-1 ulp of x^μ, and μ = 1 gives x exactly. The exponent and mantissa are read and written through the bits
+form. Each is within 1 ulp; μ − 1 is small (the fitted μ are 0.9–1), so the product's error stays within a
+few ulp of x^μ, and μ = 1 gives x exactly. The exponent and mantissa are read and written through the bits
 (:func:`bits_of`, :func:`float_of`), and k is rounded by the 1.5·2^52 shift, so there is no branch, no
 float↔int conversion and no call.
 
-Valid for normal x > 0 (2.2e-308 ≤ x) and (μ − 1)·ln x ≥ −708; the law clips the tiny rest
-(contact_law.continuum_unloading).
+Valid for normal x (2.2e-308 ≤ x ≤ ~1e300) and |μ − 1| ≤ 1; x = 0 gives 0. On an unloading curve the ratio
+is normal (kernel.ratio_of). Measured against ``x**μ`` on 4e6 random x in (e^-40, 1], μ in [0.85, 1.05]: at
+most 5 ulp (at most 2 for x above 5e-7), 64 % equal. Below, the relative error grows as |(μ − 1)·ln x| ulp
+(~100 ulp at x = e^-700, μ = 1.2) while x^μ itself is < 1e-16 of F_max (tests/discrete/test_power.py).
 """
 from __future__ import annotations
 
