@@ -382,7 +382,7 @@ def continuum_contact(d, k, c, c2, dy, dmax, fmax, dp, ihmax, mu, curves, row, i
         return corrected_hertz(d, k, c, c2), dmax, fmax, dp, ihmax, mu
     s = d - dp
     ratio = (s * math.sqrt(s) * (1.0 + c2 * s) + c * s * s) * ihmax
-    f = fmax * ratio if mu == 1.0 else fmax * ratio**mu
+    f = fmax * ratio if mu == 1.0 else fmax * ratio**mu   # (the plastic kernel: power.unit_power, within a few ulp)
     return f, dmax, fmax, dp, ihmax, mu
 
 

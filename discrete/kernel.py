@@ -75,12 +75,13 @@ import numpy as np
 
 from .contact_law import (C_DMAX, C_DP, C_DY, C_FMAX, C_FPREV, C_IHMAX, C_MU, C_PEAK_VC, C_PREV, C_VC, C_WORK,
                           CONTINUUM_ELASTIC, CONTINUUM_PLASTIC, DAMPING, LAWS, NO_DAMPING, contact_of, continuum_contact,
-                          dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns,
+                          corrected_hertz, dynamic_overlap, elastic_energy, law_form, open_below, table_omega, turns,
                           variable_contact_of)
 from .events import (EV_A_PREV2, EV_F_BRACKET, EV_F_FOUND, EV_F_STEP, EV_GAP_FOUND, EV_GAP_STEP,  # noqa: F401
                      EV_GAP_WHICH, EV_KE_BRACKET, EV_KE_FOUND, EV_KE_STEP, EV_N_BRACKET, EV_N_FOUND, EV_N_STEP,
                      EV_SIZE, EV_THRESHOLD, found_flags, peaks_known, tail_events)
 from .cache_key import SOURCE_STAMP, variant_key, with_globals
+from .power import unit_power
 from .verlet import acceleration, drift, kick
 from .restitution import H_FACTOR, H_KEEP, H_PREV, H_PREV2, H_VMAX
 
@@ -91,8 +92,11 @@ F_DAMPING, F_GAP, F_TAIL_OFFSET, F_SPEED_SCALE, F_TABLE = 0, 1, 2, 3, 4
 F_WALL_TABLE = F_TABLE + 2
 #: With a continuum-calibrated law (contact.law = "continuum-*", continuum.py) the rows after the first three:
 #: each contact's c, c₂, δ_y, 1/V_y, s0 and (as floats) the rows of its master curve and yield factors in
-#: ``features``; then 1/du and 1/ds (F_KNOTS[0], [1]); then the curves' and the factors' rows (F_CURVES on).
-F_C, F_C2, F_DY, F_INV_VY, F_S0, F_CROW, F_FROW, F_KNOTS, F_CURVES = 3, 4, 5, 6, 7, 8, 9, 10, 11
+#: ``features``; then 1/du and 1/ds (F_KNOTS[0], [1]); a lower bound of its yield overlap at any speed (F_DY_LOW:
+#: δ_y·min r²·(1 − 1e-9), mm: x = δ/δ_y < 1 below it); then the curves' and the factors' rows (F_CURVES on).
+F_C, F_C2, F_DY, F_INV_VY, F_S0, F_CROW, F_FROW, F_KNOTS, F_DY_LOW, F_CURVES = 3, 4, 5, 6, 7, 8, 9, 10, 11, 12
+#: F_DY_LOW's margin below δ_y·min r²: more than the rounding of δ_y·r·r in contact_law.dynamic_overlap.
+DY_LOW_MARGIN = 1.0 - 1.0e-9
 
 YOSHIDA_W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 YOSHIDA_W0 = 1.0 - 2.0 * YOSHIDA_W1
@@ -142,7 +146,9 @@ def force_spec(spec: KernelSpec) -> KernelSpec:
 @lru_cache(maxsize=64)
 def _forces_of(spec: KernelSpec):
     """The contact-force function of a :func:`force_spec` (one per force law, shared by its kernels)."""
-    return _contact_forces(spec, _one_contact(spec), _read_turns(spec))
+    # the plastic law's contacts are all in _plastic_contacts: the generic loops' call sites get an empty law
+    one_contact = _no_contact if LAWS[spec.law] == CONTINUUM_PLASTIC else _one_contact(spec)
+    return _contact_forces(spec, one_contact, _read_turns(spec), _plastic_contacts(spec))
 
 
 @lru_cache(maxsize=64)
@@ -177,12 +183,26 @@ def _one_contact(spec: KernelSpec):
 
 def _continuum_one_contact(spec: KernelSpec):
     """A continuum-calibrated law's contact (contact.law = "continuum-*")."""
+    law_at = _continuum_law_at(spec)
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+        """:func:`_continuum_law_at`'s contact j, the whole law."""
+        return law_at(d, stiffness, previous, j, inv_h, features)
+
+    return one_contact
+
+
+@lru_cache(maxsize=64)
+def _continuum_law_at(spec: KernelSpec):
+    """A continuum-calibrated law's contact (one function per spec, for :func:`_continuum_one_contact` and
+    :func:`_plastic_contacts`)."""
     _, _, _, floor, law = _law_constants(spec)
     want_energy = spec.record_energy
     plastic = law == CONTINUUM_PLASTIC
 
     @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
-    def one_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+    def law_at(d, stiffness, previous, j, inv_h, features):
         """contact_law.continuum_contact with K = ``stiffness`` and the contact's constants in ``features``
         column j (F_C …), its history rows C_* (contact_law.py); v_c is its largest (δ − δ_prev)·inv_h since
         it closed (inv_h = 0 at the evaluation at rest: no speed), reset while δ ≤ δ_p. The second value is the
@@ -193,28 +213,28 @@ def _continuum_one_contact(spec: KernelSpec):
         dp = previous[C_DP, j]
         d_prev = previous[C_PREV, j]
         vc = previous[C_VC, j]
-        if plastic and inv_h > 0.0:
-            if dd <= dp or dd <= 0.0:
-                vc = 0.0
-            else:
-                speed = (d - d_prev) * inv_h
-                if speed > vc:
-                    vc = speed
+        if plastic:
+            vc = approach_speed(d, dd, dp, d_prev, vc, inv_h)
         dy = features[F_DY, j]
         dmax = previous[C_DMAX, j]
         if plastic:   # δ_y·r(v_c)², read only on the virgin curve and once per v_c (C_DY: 0 = not yet read)
             dy = previous[C_DY, j] if vc == previous[C_VC, j] else 0.0
+            read = dy
             if dy == 0.0 and dd >= dmax:
-                dy = dynamic_overlap(features[F_DY, j], vc, features[F_INV_VY, j], features,
-                                     int(features[F_FROW, j]), features[F_S0, j], features[F_KNOTS, 1])
-            previous[C_DY, j] = dy
+                if dd < features[F_DY_LOW, j]:   # below yield at any v_c: the bound serves (x < 1), not read
+                    dy = features[F_DY_LOW, j]
+                else:
+                    dy = dynamic_overlap(features[F_DY, j], vc, features[F_INV_VY, j], features,
+                                         int(features[F_FROW, j]), features[F_S0, j], features[F_KNOTS, 1])
+                    read = dy
+            previous[C_DY, j] = read
         cc, c2 = features[F_C, j], features[F_C2, j]
         f, dmax, fmax, dp, ihmax, mu = continuum_contact(
             dd, stiffness, cc, c2, dy, dmax, previous[C_FMAX, j], dp, previous[C_IHMAX, j],
             previous[C_MU, j], features, int(features[F_CROW, j]), features[F_KNOTS, 0], plastic)
         pe = 0.0
         if plastic:
-            work = previous[C_WORK, j] + 0.5 * (f + previous[C_FPREV, j]) * (d - d_prev)
+            work = work_done(previous[C_WORK, j], f, previous[C_FPREV, j], d, d_prev)
             previous[C_DMAX, j] = dmax
             previous[C_FMAX, j] = fmax
             previous[C_DP, j] = dp
@@ -230,7 +250,117 @@ def _continuum_one_contact(spec: KernelSpec):
         previous[C_PREV, j] = d
         return f, pe
 
-    return one_contact
+    return law_at
+
+
+@numba.njit(inline="always")
+def approach_speed(d, dd, dp, d_prev, vc, inv_h):
+    """A plastic contact's v_c (mm/µs): the largest (δ − δ_prev)·inv_h since it closed, 0 while δ ≤ δ_p (or open);
+    kept at the evaluation at rest (inv_h = 0). ``dd`` is δ clipped at the floor."""
+    if inv_h > 0.0:
+        if dd <= dp or dd <= 0.0:
+            vc = 0.0
+        else:
+            speed = (d - d_prev) * inv_h
+            if speed > vc:
+                vc = speed
+    return vc
+
+
+@numba.njit(inline="always")
+def ratio_of(d, floor, dp, dmax, c, c2, ihmax):
+    """h(δ − δ_p)/h(δ_max − δ_p) of a plastic contact at overlap ``d`` on its unloading curve (δ_p < δ < δ_max,
+    δ_p > 0: the ratio of contact_law.continuum_contact's last branch, the same operations), else 0. On the curve it
+    is a normal number in (0, 1] (δ − δ_p is at least an ulp of δ_p), as power.unit_power needs."""
+    dd = d if d > floor else 0.0
+    if (dd > dp) & (dd < dmax) & (dp != 0.0):
+        s = dd - dp
+        return (s * math.sqrt(s) * (1.0 + c2 * s) + c * s * s) * ihmax
+    return 0.0
+
+
+@numba.njit(inline="always")
+def work_done(work, f, f_prev, d, d_prev):
+    """The work done on a contact so far, W + ½(F + F_prev)·(δ − δ_prev) (J = kN·mm: stored and dissipated)."""
+    return work + 0.5 * (f + f_prev) * (d - d_prev)
+
+
+def _plastic_contacts(spec: KernelSpec):
+    """Every contact's force of the continuum-plastic law (contact.law = "continuum-plastic*"), the unloading
+    curves' powers in one vector loop.
+
+    Most closed contacts of a chain are on their unloading curves at any step, and F_max·ratio^μ there was half
+    of this kernel's time (glibc's ``pow``, contact by contact, in a loop that could not vectorise). So three
+    passes over the contacts in history order (pairs, head wall, tail wall): the first puts each unloading
+    contact's ratio h(δ − δ_p)/h(δ_max − δ_p) into g[j] (:func:`ratio_of`, 0 for the others); the second,
+    branch-free and without a call, so that LLVM vectorises it, makes it F_max·ratio^μ (power.unit_power); the
+    third moves the forces into chain order (g[j] is read before its slot is written) and gives an open or
+    unloading contact its force and history here, a virgin one (δ ≥ δ_max) the whole law,
+    :func:`_continuum_law_at`. The history rows are read and written in this loop, not in a function it calls:
+    an array passed to an inlined function costs a reference count up and down per call (numba), which was a
+    third of this kernel's time. The numbers are law_at's (contact_law.continuum_contact's), the same
+    operations, but for the power: within a few ulp of ``**`` (power.py).
+    """
+    if LAWS[spec.law] != CONTINUUM_PLASTIC:
+        return _nothing_8
+    floor = open_below(spec.exponent)
+    law_at = _continuum_law_at(spec)
+    head_wall, tail_wall, preload = spec.head_wall, spec.tail_wall, spec.preload
+
+    @numba.njit(fastmath={"contract"}, error_model="numpy", inline="always")
+    def plastic_contacts(u, k, k_head, k_tail, previous, inv_h, features, g):
+        """Each contact's force into ``g`` (chain order, contact_forces) and its history (history order) from the
+        displacements ``u``; 1/h = ``inv_h`` (0 at rest: v_c is kept). Returns the contacts' work Σ W (J)."""
+        n = u.shape[0]
+        d_tail = u[n - 1] + features[F_TAIL_OFFSET, 0] if preload else u[n - 1]
+        for j in range(n + 1):   # the unloading contacts' ratios, in history order (pairs, head wall, tail wall)
+            d = u[j] - u[j + 1] if j < n - 1 else (-u[0] if j == n - 1 else d_tail)
+            g[j] = ratio_of(d, floor, previous[C_DP, j], previous[C_DMAX, j], features[F_C, j], features[F_C2, j],
+                            previous[C_IHMAX, j])
+        for j in range(n + 1):   # vectorised: F_max·ratio^μ
+            g[j] = previous[C_FMAX, j] * unit_power(g[j], previous[C_MU, j])
+        pe = 0.0
+        carry = g[0]
+        for j in range(n + 1):   # into chain order: pair j to slot j + 1, the head wall (n − 1) to 0, the tail (n) to n
+            unloading = carry    # contact j's F_max·ratio^μ; the next one's is read before its slot is written
+            carry = g[j + 1] if j < n else 0.0
+            if j < n - 1:
+                d, stiffness, slot = u[j] - u[j + 1], k[j], j + 1
+            elif j == n - 1:
+                d, stiffness, slot = -u[0], k_head, 0
+            else:
+                d, stiffness, slot = d_tail, k_tail, n
+            if (j == n - 1 and not head_wall) or (j == n and not tail_wall):
+                g[slot] = 0.0
+                continue
+            dd = d if d > floor else 0.0
+            dp = previous[C_DP, j]
+            dmax = previous[C_DMAX, j]
+            if dd >= dmax and dd > dp:   # virgin loading: the whole law
+                g[slot], e = law_at(d, stiffness, previous, j, inv_h, features)
+                pe += e
+                continue
+            vc0 = previous[C_VC, j]
+            d_prev = previous[C_PREV, j]
+            vc = approach_speed(d, dd, dp, d_prev, vc0, inv_h)
+            if dd <= dp:   # open (contact_law.continuum_contact's first branch)
+                f = 0.0
+            elif dp == 0.0:   # below δ_max, never yielded: the elastic law
+                f = corrected_hertz(dd, stiffness, features[F_C, j], features[F_C2, j])
+            else:   # on the unloading curve
+                f = unloading
+            if vc != vc0:   # the cached yield overlap was for the old v_c (law_at)
+                previous[C_DY, j] = 0.0
+            work = work_done(previous[C_WORK, j], f, previous[C_FPREV, j], d, d_prev)
+            previous[C_VC, j] = vc
+            previous[C_WORK, j] = work
+            previous[C_FPREV, j] = f
+            previous[C_PREV, j] = d
+            g[slot] = f
+            pe += work
+        return pe
+
+    return plastic_contacts
 
 
 def _law_one_contact(spec: KernelSpec):
@@ -294,6 +424,16 @@ def _nothing_3(a, b, c):
 
 
 @numba.njit(inline="always")
+def _nothing_8(a, b, c, d, e, f, g, h):
+    return 0.0
+
+
+@numba.njit(inline="always")
+def _no_contact(d, stiffness, previous, j, keep, c, rate, inv_h, scale, features, row):
+    return 0.0, 0.0
+
+
+@numba.njit(inline="always")
 def _nothing_10(a, b, c, d, e, f, g, h, i, j):
     pass
 
@@ -334,7 +474,7 @@ def _read_turns(spec: KernelSpec):
     return read_turns
 
 
-def _contact_forces(spec: KernelSpec, one_contact, read_turns):
+def _contact_forces(spec: KernelSpec, one_contact, read_turns, plastic_contacts):
     """Every contact's force (pairs, and the walls that exist) from the state, as ``spec`` asks."""
     head_wall, tail_wall, preload, variable = spec.head_wall, spec.tail_wall, spec.preload, spec.variable
     damped = DAMPING[spec.damping] != NO_DAMPING
@@ -359,7 +499,8 @@ def _contact_forces(spec: KernelSpec, one_contact, read_turns):
             read_turns(u, previous, features)
         if speeds:
             inv_h = 0.5 / hk if hk > 0.0 else 0.0
-        for i in range(n - 1):
+            return plastic_contacts(u, k, k_head, k_tail, previous, inv_h, features, g)
+        for i in range(n - 1):   # (dead for the plastic law)
             c, rate = 0.0, 0.0
             if damped:
                 c, rate = features[F_DAMPING, i], (v[i] + hk * acc[i]) - (v[i + 1] + hk * acc[i + 1])
@@ -608,8 +749,9 @@ def _continuum_features(grains: int, law) -> np.ndarray:
 
     first_factor = F_CURVES + curves.shape[0]
     features = np.zeros((first_factor + factors.shape[0], width))
+    dy_low = law.dy0 * np.min(factors * factors, axis=1)[law.frow] * DY_LOW_MARGIN
     for row, values in ((F_C, law.c), (F_C2, law.c2), (F_DY, law.dy0), (F_INV_VY, law.inv_vy), (F_S0, law.s0),
-                        (F_CROW, F_CURVES + law.crow), (F_FROW, first_factor + law.frow)):
+                        (F_CROW, F_CURVES + law.crow), (F_FROW, first_factor + law.frow), (F_DY_LOW, dy_low)):
         features[row, :grains + 1] = values
     features[F_KNOTS, :2] = law.inv_du, law.inv_ds
     features[F_CURVES:first_factor] = padded(curves, [i % 3 == 0 for i in range(curves.shape[0])])
