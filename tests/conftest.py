@@ -37,34 +37,39 @@ os.environ["NUMBA_CPU_NAME"] = "generic"
 # not listed here keeps its place after the listed ones; a stale list costs time, never a test.
 
 #: The costliest files, most expensive first, from one profiled clean-cache run on the 2-core development
-#: machine (CPU seconds incl. numba compiling and subprocesses; "~" where the run was cut short before the file
-#: and the place is an estimate from what the file runs).
+#: machine (CPU seconds of the test process and its subprocesses, numba compiling included; every kernel
+#: is in numba's on-disk cache, so a kernel is compiled by whichever file asks for it first).
 COSTLIEST_FIRST = (
-    "tests/discrete/test_restitution_table.py",       # 179 s: ω(v) single and batched kernels
-    "tests/comparisons/test_seed_numbers.py",         # 114 s
-    "tests/fem/test_mpi.py",                          # ~ : mpiexec -n 2 runs
-    "tests/test_cli.py",                              # 80 s, and the example scenes against their references
-    "tests/discrete/test_stepping_and_stability.py",  # 92 s
-    "tests/fem/test_finite_strain.py",                # 84 s
-    "tests/test_reproducible.py",                     # ~ : every example scene twice
-    "tests/fem/test_chain.py",                        # ~ : Fig. 4.4 chains, FEM against discrete
-    "tests/discrete/test_damping.py",                 # 66 s
-    "tests/discrete/test_sweep.py",                   # 62 s
-    "tests/test_notebook.py",                         # ~ : both solvers in a Jupyter kernel
-    "tests/comparisons/test_report.py",               # ~ : both solvers, a headless browser
-    "tests/comparisons/test_figures.py",              # ~
-    "tests/fem/test_axisymmetric_vs_3d.py",           # ~ : a 3-D run
-    "tests/test_docs.py",                             # ~ : Sphinx, the api.md doctests
-    "tests/discrete/test_solver.py",                  # 40 s
-    "tests/fem/test_plasticity.py",                   # 39 s
-    "tests/discrete/test_batch.py",                   # ~ : 12 batched-kernel variants
-    "tests/fem/test_taylor.py",                       # 33 s
-    "tests/test_figure_tables.py",                    # ~
-    "tests/fem/test_heating.py",                      # 28 s
-    "tests/fem/test_eos.py",                          # 23 s
-    "tests/discrete/test_gaps.py",                    # 21 s
-    "tests/discrete/test_feature_input.py",           # 20 s
-    "tests/comparisons/test_render.py",               # 19 s
+    "tests/comparisons/test_seed_numbers.py",          # 136 s: 127 s of it numba compiling
+    "tests/discrete/test_restitution_table.py",        # 118 s: 116 s of it numba compiling
+    "tests/discrete/test_feature_batch.py",            # 105 s: 105 s of it numba compiling
+    "tests/discrete/test_continuum_kernel.py",         # 85 s: 85 s of it numba compiling
+    "tests/test_cli.py",                               # 75 s: 62 s of it numba compiling
+    "tests/discrete/test_batch.py",                    # 72 s: 72 s of it numba compiling
+    "tests/fem/test_finite_strain.py",                 # 60 s
+    "tests/discrete/test_sweep.py",                    # 56 s: worker processes, a SIGKILL
+    "tests/fem/test_mpi.py",                           # 42 s: 22 s of it numba compiling, mpiexec -n 2 runs
+    "tests/discrete/test_stepping_and_stability.py",   # 38 s: 26 s of it numba compiling
+    "tests/discrete/test_damping.py",                  # 32 s: 31 s of it numba compiling
+    "tests/hybrid/test_hybrid_mpi.py",                 # 31 s: mpiexec -n 2 runs
+    "tests/test_faults.py",                            # 29 s: subprocesses
+    "tests/comparisons/test_accuracy_parts.py",        # 27 s
+    "tests/comparisons/test_contact_calibration.py",   # 25 s
+    "tests/fem/test_taylor.py",                        # 25 s
+    "tests/fem/test_plane_strain.py",                  # 23 s
+    "tests/fem/test_plasticity.py",                    # 20 s
+    "tests/fem/test_finite_strain_3d.py",              # 20 s: 15 s of it numba compiling
+    "tests/test_reproducible.py",                      # 19 s: 11 s of it numba compiling
+    "tests/test_impact.py",                            # 19 s: 15 s of it numba compiling
+    "tests/fem/test_heating.py",                       # 18 s
+    "tests/discrete/test_hard_cases.py",               # 17 s: 10 s of it numba compiling
+    "tests/fem/test_chain.py",                         # 17 s
+    "tests/discrete/test_solver.py",                   # 16 s: 16 s of it numba compiling
+    "tests/property/test_fuzz_scenes.py",              # 16 s: 13 s of it numba compiling
+    # not measured there (their servers' CPU is not their children's): early, not at the end
+    "tests/test_notebook.py",                          # a Jupyter kernel runs both solvers
+    "tests/comparisons/test_report.py",                # a headless browser
+    "tests/test_docs.py",                              # Sphinx, the api.md doctests
 )
 
 
