@@ -53,7 +53,7 @@ from taperchain.model.run import Cost, Run
 
 from . import events as EV
 from . import kernel as K
-from .cache_key import SOURCE_STAMP, variant_key, with_globals
+from .cache_key import cached, variant_key
 from .events import FOUND_ROWS
 from .observables import first_peaks
 from .problem import ChainProblem
@@ -93,7 +93,7 @@ def top_level(problem: ChainProblem) -> int:
 def build_driver(spec: K.KernelSpec):
     """The compiled chunk loop around the kernel of ``spec``, kept in numba's on-disk cache (cache_key.py)."""
     integrate, _ = K.build_kernel(spec)
-    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _INTEGRATE is
+    key = variant_key(spec)   # the cache key: what _INTEGRATE is
 
     def drive(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features,
               masses, reduced, strength, scale, reach, n_exp, power, floor_j, tail_offset,
@@ -108,7 +108,7 @@ def build_driver(spec: K.KernelSpec):
         (events.FOUND_ROWS) was seen.
         ``check``: the last survey (survey.py layout).
         """
-        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+        if key < 0:   # never (a compile-time constant): it only makes the cache key
             return 0, RUNNING
         t, level, h_prev = state[0], int(state[1]), state[2]
         found = np.zeros(len(FOUND_ROWS))   # the first events seen before a chunk
@@ -162,7 +162,7 @@ def build_driver(spec: K.KernelSpec):
         state[2] = h_prev
         return done, status
 
-    return numba.njit(cache=True, error_model="numpy")(with_globals(drive, _INTEGRATE=integrate))
+    return cached(drive, {"error_model": "numpy"}, _INTEGRATE=integrate)
 
 
 class _Chunks:

@@ -66,7 +66,7 @@ from taperchain.model.run import Observables
 
 from . import events as EV
 from . import kernel as K
-from .cache_key import SOURCE_STAMP, variant_key, with_globals
+from .cache_key import cached, variant_key
 from .contact_law import (DAMPING, LAWS, NO_DAMPING, contact_of, law_form, open_below, table_omega, turns,
                           variable_contact_of)
 from .events import (arrives, found_flags, initial_events, peaks_known, power_turns, push_turns, tail_events,
@@ -605,7 +605,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     that numba prunes every other law, switch and damping before it inlines them (a constant passed
     down as an argument leaves all of them compiled in at every call site: twice the compile time).
     The kernel reaches them as the global names ``_SWEEP`` and ``_INITIAL``, bound in its own globals
-    (cache_key.with_globals), so that numba's on-disk cache finds the kernel again (cache_key.py).
+    (cache_key.cached), so that numba's on-disk cache finds the kernel again (cache_key.py).
     """
     if variable and (integrator != "verlet" or damping != "none" or preload):
         raise ValueError("ω(v) is compiled only for the lossy, undamped, unpreloaded Verlet kernel "
@@ -616,12 +616,11 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
     hs0, hs1, hs2 = _HS
     kind = DAMPING[damping]
     law = LAWS[law_name]
-    stamp = SOURCE_STAMP   # in the closure: the cache key (cache_key.py)
-    key = variant_key(law, form, lossy, located, kind, preload, variable)   # what _SWEEP and _INITIAL are
+    key = variant_key(law, form, lossy, located, kind, preload, variable)   # the cache key: _SWEEP and _INITIAL
     sweep = _variable_sweep_of(law, form, located) if variable else _sweep_of(law, form, lossy, located, kind, preload)
 
     def integrate(S, E, tail_wall, n, rows_swept, width, tables=None):
-        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+        if key < 0:   # never (a compile-time constant): it only makes the cache key
             return
         size = np.uint64((1 + n) * FIELDS * W)
         for b in range(E.shape[0]):
@@ -656,8 +655,7 @@ def build_batch_kernel(exponent: float, lossy: bool, switch: str, integrator: st
                     active -= _watch_tail(S, t, Eb, step, twb, base, preload)
             rows_swept[b] = rows
 
-    kernel = with_globals(integrate, _SWEEP=sweep, _INITIAL=_initial_forces_of(law, form, kind))
-    return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")(kernel)
+    return cached(integrate, K.KERNEL_OPTIONS, _SWEEP=sweep, _INITIAL=_initial_forces_of(law, form, kind))
 
 
 

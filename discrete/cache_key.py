@@ -5,18 +5,20 @@ closure (pickled) and the time stamp of its own source file. Two consequences fo
 from factories' functions (kernel.py, batch.py):
 
 - An edit to a module whose functions a kernel inlines would go unseen: :data:`SOURCE_STAMP`, a hash
-  of every module of this package, goes into each cached kernel's closure.
+  of every module of this package, is part of each cached kernel's key (:func:`variant_key`).
 - A compiled function in the closure pickles with a new identity in every process, so the kernel would
-  never be found again. The closure therefore holds only numbers (the stamp, and a number that names the
-  variant: :func:`variant_key`), and the kernel reaches its specialised parts through global names bound
-  in its own globals (:func:`with_globals`), which the key does not read: the numbers in the closure decide
-  what those names are bound to, so equal keys mean equal kernels.
+  never be found again. The closure therefore holds one number, :func:`variant_key` of the kernel's
+  compile-time constants, and the kernel reaches its specialised parts through global names bound in its
+  own globals (:func:`cached`), which numba's key does not read: the constants decide what those names are
+  bound to, so equal keys mean equal kernels.
 """
 from __future__ import annotations
 
 import hashlib
 import types
 from pathlib import Path
+
+import numba
 
 
 def source_stamp(directory: Path) -> int:
@@ -32,8 +34,15 @@ SOURCE_STAMP = source_stamp(Path(__file__).parent)
 
 
 def variant_key(*constants) -> int:
-    """A 60-bit number naming one combination of a kernel's compile-time constants (their ``repr``)."""
-    return int(hashlib.sha256(repr(constants).encode()).hexdigest()[:15], 16)
+    """A 60-bit number naming one combination of a kernel's compile-time constants (their ``repr``) in this
+    version of the package's sources (:data:`SOURCE_STAMP`): the one number in a cached kernel's closure."""
+    return int(hashlib.sha256(repr((SOURCE_STAMP,) + constants).encode()).hexdigest()[:15], 16)
+
+
+def cached(function: types.FunctionType, options: dict, **names):
+    """``function`` compiled by numba with ``options`` and kept in its on-disk cache, with ``names`` bound in
+    its globals (:func:`with_globals`): the kernel's specialised parts, named in its body."""
+    return numba.njit(cache=True, **options)(with_globals(function, **names))
 
 
 def with_globals(function: types.FunctionType, **names) -> types.FunctionType:

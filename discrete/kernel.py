@@ -80,7 +80,7 @@ from .contact_law import (C_DMAX, C_DP, C_DY, C_FMAX, C_FPREV, C_IHMAX, C_MU, C_
 from .events import (EV_A_PREV2, EV_F_BRACKET, EV_F_FOUND, EV_F_STEP, EV_GAP_FOUND, EV_GAP_STEP,  # noqa: F401
                      EV_GAP_WHICH, EV_KE_BRACKET, EV_KE_FOUND, EV_KE_STEP, EV_N_BRACKET, EV_N_FOUND, EV_N_STEP,
                      EV_SIZE, EV_THRESHOLD, found_flags, peaks_known, tail_events)
-from .cache_key import SOURCE_STAMP, variant_key, with_globals
+from .cache_key import cached, variant_key
 from .power import unit_power
 from .verlet import acceleration, drift, kick
 from .restitution import H_FACTOR, H_KEEP, H_PREV, H_PREV2, H_VMAX
@@ -603,12 +603,12 @@ def _recorder(spec: KernelSpec):
 def _accelerations(spec: KernelSpec, contact_forces):
     """The force evaluation of a state at rest (t = 0, nothing predicted), for the :func:`force_spec` ``spec``
     whose contact forces are ``contact_forces``; kept in numba's on-disk cache (cache_key.py)."""
-    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _FORCES is
+    key = variant_key(spec)   # the cache key: what _FORCES is
 
     def accelerations(u, v, acc, k, k_head, k_tail, inv_mass, previous, keep, features, forces):
         """acc = F/m from the overlaps of ``u`` (and, damped, the rates of ``v``), forces into ``forces``;
         returns Σ a·δⁿ."""
-        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+        if key < 0:   # never (a compile-time constant): it only makes the cache key
             return 0.0
         n = u.shape[0]
         g = np.empty(n + 1)
@@ -618,18 +618,17 @@ def _accelerations(spec: KernelSpec, contact_forces):
         to_record_layout(g, forces)
         return pe
 
-    return _cached(with_globals(accelerations, _FORCES=contact_forces))
+    return cached(accelerations, KERNEL_OPTIONS, _FORCES=contact_forces)
 
 
-def _cached(function):
-    """``function`` compiled as every kernel is, kept in numba's on-disk cache."""
-    return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy")(function)
+#: How numba compiles the kernels (here and batch.py).
+KERNEL_OPTIONS = {"fastmath": {"contract"}, "error_model": "numpy"}
 
 
 def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
     """The time-stepping loop (one numba function: the loop over steps is the hot path, every helper is
     inlined into it); kept in numba's on-disk cache (cache_key.py)."""
-    stamp, key = SOURCE_STAMP, variant_key(spec)   # the cache key: what _FORCES, _GAPS, _RECORD are
+    key = variant_key(spec)   # the cache key: what _FORCES, _GAPS, _RECORD are
     tail_wall, preload, watch_gaps, stop = spec.tail_wall, spec.preload, spec.watch_gaps, spec.stop_at_peaks
     record = spec.record
     keep_peak_speed = tail_wall and LAWS[spec.law] == CONTINUUM_PLASTIC   # F_out's v_c (contact_law.C_PEAK_VC)
@@ -645,7 +644,7 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
         initial state, filled by the caller). ``features`` (:func:`feature_arrays`)
         holds the preload's tail offset, the dashpots and the gaps where compiled in.
         """
-        if stamp < 0 or key < 0:   # never (compile-time constants): they only make the cache key
+        if key < 0:   # never (a compile-time constant): it only makes the cache key
             return step0
         n = u.shape[0]
         g = np.empty(n + 1)  # contact forces in chain order (contact_forces)
@@ -695,7 +694,7 @@ def _integrator(spec: KernelSpec, contact_forces, gap_closed, record_row):
         events[EV_A_PREV2] = a_prev2
         return step0 + nsteps
 
-    return _cached(with_globals(integrate, _FORCES=contact_forces, _GAPS=gap_closed, _RECORD=record_row))
+    return cached(integrate, KERNEL_OPTIONS, _FORCES=contact_forces, _GAPS=gap_closed, _RECORD=record_row)
 
 
 def feature_arrays(grains: int, *, tail_offset_mm: float = 0.0, damping=None, gaps_mm=None, speed_scales=None,

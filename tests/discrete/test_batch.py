@@ -90,8 +90,8 @@ def test_many_chains_of_one_group_keep_their_order_and_seed_values():
 
 def test_the_kernels_cache_key_changes_with_any_module_they_inline(tmp_path):
     # numba's disk cache checks the kernel's own file stamp and its closure only; cache_key.SOURCE_STAMP (in
-    # every cached kernel's closure) must hash every module whose numba functions kernel.py and batch.py import,
-    # or an edit there would run a stale kernel
+    # every cached kernel's key, cache_key.variant_key) must hash every module whose numba functions kernel.py
+    # and batch.py import, or an edit there would run a stale kernel
     import ast
     import shutil
     from pathlib import Path
