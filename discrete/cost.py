@@ -145,7 +145,7 @@ def estimate(problem, *, recording: bool = False, record_columns: int = 0) -> Es
     chain, dt = problem.chain, problem.dt_us
     # the kernel stops at the first peaks when the run does, or when it records nothing (driver.kernel_spec); a
     # single impact always records its bodies' velocities and force (solver.FixedRecords) and runs its duration
-    if problem.stop_at_peaks or not (recording or getattr(problem, "single_impact", False)):
+    if problem.stop_at_peaks or not (recording or problem.single_impact):
         t_peak = first_peak_time_us(chain, problem.v0_mm_us, problem.exponent)
         t = min(problem.duration_us, t_peak) if t_peak > 0 else problem.duration_us
     else:
